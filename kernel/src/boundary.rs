@@ -352,6 +352,38 @@ impl<const D: usize, B: Boundary<D> + ?Sized> Boundary<D> for &mut B {
     }
 }
 
+/// An optional plugin: `None` has no capabilities, so none of its stages run (a plugin a scene
+/// switches off costs nothing).
+impl<const D: usize, B: Boundary<D>> Boundary<D> for Option<B> {
+    fn capabilities(&self) -> Capabilities {
+        self.as_ref()
+            .map_or(Capabilities::NONE, Boundary::capabilities)
+    }
+    fn begin_step(&mut self, ctx: &BeginContext) -> Result<(), PluginError> {
+        self.as_mut().map_or(Ok(()), |b| b.begin_step(ctx))
+    }
+    fn body_acceleration(&mut self, ctx: &BeginContext) -> Vector<D> {
+        self.as_mut()
+            .map_or(Vector::<D>::zeros(), |b| b.body_acceleration(ctx))
+    }
+    fn generate_ghosts(&mut self, ctx: &mut GhostContext<'_, '_, D>) -> Result<(), PluginError> {
+        self.as_mut().map_or(Ok(()), |b| b.generate_ghosts(ctx))
+    }
+    fn classify_surface(&mut self, ctx: &mut SurfaceContext<'_, '_, D>) -> Result<(), PluginError> {
+        self.as_mut().map_or(Ok(()), |b| b.classify_surface(ctx))
+    }
+    fn constrain(&mut self, ctx: &mut ConstrainContext<'_, D>) -> Result<usize, PluginError> {
+        self.as_mut().map_or(Ok(0), |b| b.constrain(ctx))
+    }
+    fn observe(&mut self, ctx: &ObserveContext<'_, '_, D>) -> Result<(), PluginError> {
+        self.as_mut().map_or(Ok(()), |b| b.observe(ctx))
+    }
+    fn wall_number_density(&self, ctx: &WallDensityContext, position: &Vector<D>) -> f64 {
+        self.as_ref()
+            .map_or(0.0, |b| b.wall_number_density(ctx, position))
+    }
+}
+
 macro_rules! tuple_boundary {
     ($($name:ident),+) => {
         #[allow(non_snake_case)]
