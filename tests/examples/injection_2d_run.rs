@@ -20,6 +20,7 @@ fn main() {
         gas_alpha: std::env::var("GAS_ALPHA")
             .ok()
             .map(|v| v.parse().expect("GAS_ALPHA")),
+        width: std::env::var("WIDTH").map_or(d.width, |v| v.parse().expect("WIDTH")),
         ..d
     };
     let end: f64 = a.get(2).map_or(3.0, |x| x.parse().expect("end time in s"));
