@@ -1,18 +1,38 @@
 //! `cushion`: the desktop runner of Cushion.
 //!
-//! It wraps the kernel and the validation cases and holds no physics of its own. Commands:
+//! It wraps the kernel and the boundary plugins and holds no physics of its own. Commands:
 //!
+//! - `cushion run <scene file | built-in> [--out DIR] [--set key=value ...]`: run a scene,
+//!   writing `probes.csv`, ParaView frames (`frames.pvd`), PNG plots and `summary.json`;
+//! - `cushion scenes`: the built-in scenes;
+//! - `cushion check <scene>`: validate a scene without running it;
+//! - `cushion show <scene>`: particle counts and a PNG of the initial layout;
 //! - `cushion laplacian-study`: paper §4.1 / Figure 3, the accuracy of the CPM, MPS and ISPH
-//!   Laplacians on irregular particles; prints a table and writes CSV and PNG plots.
+//!   Laplacians on irregular particles.
+//!
+//! Exit codes: 0 success, 1 a run that failed (solver, blow-up, I/O), 2 bad input (scene,
+//! arguments), 130 interrupted by Ctrl-C (outputs written so far are kept).
 
+mod build;
+mod builtin;
 mod output;
 mod plot;
+mod probes;
+mod run;
+mod scene;
 mod study;
+mod vtk;
 
 use std::path::PathBuf;
 use std::process::ExitCode;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 use clap::{Parser, Subcommand};
+
+use crate::scene::Scene;
+
+/// Set by Ctrl-C: the run stops after the current step.
+pub static STOP: AtomicBool = AtomicBool::new(false);
 
 /// Cushion: water–air flows with compressible air pockets (2P-CPM).
 #[derive(Debug, Parser)]
@@ -22,8 +42,41 @@ struct Cli {
     command: Command,
 }
 
+#[derive(Debug, clap::Args)]
+struct SceneArgs {
+    /// A scene file (TOML) or the name of a built-in scene (`cushion scenes`).
+    scene: String,
+    /// Override a scene field before validation, e.g. `--set spacing=0.01`,
+    /// `--set time_step.max_dt=5e-4`, `--set probes.0.point=[3.22,0.2]` (repeatable).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    set: Vec<String>,
+}
+
 #[derive(Debug, Subcommand)]
 enum Command {
+    /// Run a scene: probes, ParaView frames, plots and a summary in the output folder.
+    Run {
+        #[command(flatten)]
+        scene: SceneArgs,
+        /// Output folder (default `out/<scene name>`).
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
+    /// List the built-in scenes.
+    Scenes,
+    /// Validate a scene without running it; every problem names the field, value and why.
+    Check {
+        #[command(flatten)]
+        scene: SceneArgs,
+    },
+    /// Print a scene's particle counts and draw its initial layout (PNG).
+    Show {
+        #[command(flatten)]
+        scene: SceneArgs,
+        /// Output folder (default `out/<scene name>`).
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
     /// Accuracy of the Laplacian on irregular particles (paper §4.1, Figure 3).
     LaplacianStudy(study::Args),
 }
@@ -58,12 +111,153 @@ pub fn default_out(name: &str) -> PathBuf {
     PathBuf::from("out").join(name)
 }
 
+/// Read, parse and validate a scene; every problem in one message.
+fn load(args: &SceneArgs) -> Result<(Scene, String), Failure> {
+    let path = PathBuf::from(&args.scene);
+    let (text, origin) = if path.is_file() {
+        let text = std::fs::read_to_string(&path)
+            .map_err(|e| Failure::input(format!("cannot read {}: {e}", path.display())))?;
+        (text, path.display().to_string())
+    } else if let Some(t) = builtin::get(&args.scene) {
+        (t.to_string(), format!("built-in {}", args.scene))
+    } else {
+        return Err(Failure::input(format!(
+            "`{}` is neither a scene file nor a built-in scene ({})",
+            args.scene,
+            builtin::names()
+        )));
+    };
+    let scene = Scene::parse_with(&text, &args.set)
+        .map_err(|e| Failure::input(format!("scene {origin}: {e}")))?;
+    let problems = scene.validate();
+    if !problems.is_empty() {
+        let lines: Vec<String> = problems.iter().map(|p| format!("  {p}")).collect();
+        return Err(Failure::input(format!(
+            "scene {origin} has {} problem{}:\n{}",
+            problems.len(),
+            if problems.len() == 1 { "" } else { "s" },
+            lines.join("\n")
+        )));
+    }
+    Ok((scene, origin))
+}
+
+fn counts(scene: &Scene) -> String {
+    let mut per_phase = vec![0usize; scene.phases.len()];
+    for (r, n) in scene.fluid.iter().zip(scene.region_counts()) {
+        if let Some(k) = scene.phase_index(&r.phase) {
+            per_phase[k] += n;
+        }
+    }
+    let total: usize = per_phase.iter().sum();
+    let parts: Vec<String> = scene
+        .phases
+        .iter()
+        .zip(&per_phase)
+        .map(|(p, n)| format!("{} {n}", p.name))
+        .collect();
+    format!("{total} particles ({})", parts.join(", "))
+}
+
+fn execute(command: Command) -> Result<(), Failure> {
+    match command {
+        Command::LaplacianStudy(args) => study::run(&args),
+        Command::Scenes => {
+            for (name, text) in builtin::SCENES {
+                let line = Scene::parse(text)
+                    .map(|s| s.description)
+                    .unwrap_or_else(|e| format!("(does not parse: {e})"));
+                println!("{name:<14} {line}");
+            }
+            println!(
+                "{:<14} the Laplacian accuracy study of §4.1 (a study, not a scene: `cushion laplacian-study`)",
+                "laplacian"
+            );
+            Ok(())
+        }
+        Command::Check { scene } => {
+            let (s, origin) = load(&scene)?;
+            println!(
+                "{origin}: OK — {}D, L0 = {} m, {}, {} walls, {} probes, to t = {} s",
+                s.dimension,
+                s.spacing,
+                counts(&s),
+                s.wall_count(),
+                s.probes.len(),
+                s.end_time
+            );
+            Ok(())
+        }
+        Command::Show { scene, out } => {
+            let (s, origin) = load(&scene)?;
+            println!(
+                "{origin}: {}D, L0 = {} m, {}",
+                s.dimension,
+                s.spacing,
+                counts(&s)
+            );
+            let out = out.unwrap_or_else(|| run::default_out(&s));
+            output::ensure_dir(&out)?;
+            let (position, phase) = initial_layout(&s);
+            let file = out.join("layout.png");
+            let zero = vec![0.0; phase.len()];
+            run::draw_layout(
+                &s,
+                &file,
+                &format!("{}: initial layout (colour = phase)", s.name),
+                &position,
+                &phase,
+                &zero,
+                false,
+            )?;
+            println!("layout: {}", file.display());
+            Ok(())
+        }
+        Command::Run { scene, out } => {
+            let (s, origin) = load(&scene)?;
+            let out = out.unwrap_or_else(|| run::default_out(&s));
+            // Ctrl-C: stop after the current step; a second one is not caught specially.
+            let _ = ctrlc::set_handler(|| STOP.store(true, Ordering::Relaxed));
+            eprintln!(
+                "running {origin}: {}, output in {}",
+                counts(&s),
+                out.display()
+            );
+            match run::run(&s, &origin, &out)? {
+                run::Outcome::Completed => Ok(()),
+                run::Outcome::Interrupted => Err(Failure {
+                    message: "interrupted: outputs so far are kept".into(),
+                    code: 130,
+                }),
+                run::Outcome::Failed(e) => Err(Failure::run(format!(
+                    "the run failed: {e} (a final frame marked failed and the summary are written)"
+                ))),
+            }
+        }
+    }
+}
+
+/// The initial particle positions (2D plane; 1D at y = ½) and phases of a valid scene.
+fn initial_layout(s: &Scene) -> (Vec<[f64; 2]>, Vec<u8>) {
+    let (position, phase): (Vec<[f64; 2]>, Vec<u8>) = if s.dimension == 1 {
+        build::setup::<1>(s)
+            .particles
+            .iter()
+            .map(|p| ([p.position[0], 0.5], p.phase.0))
+            .unzip()
+    } else {
+        build::setup::<2>(s)
+            .particles
+            .iter()
+            .map(|p| ([p.position[0], p.position[1]], p.phase.0))
+            .unzip()
+    };
+    (position, phase)
+}
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
-    let result = match cli.command {
-        Command::LaplacianStudy(args) => study::run(&args),
-    };
-    match result {
+    match execute(cli.command) {
         Ok(()) => ExitCode::SUCCESS,
         Err(f) => {
             eprintln!("error: {}", f.message);

@@ -1,0 +1,264 @@
+//! From a validated scene to the kernel's settings, particles and boundary plugins. The host
+//! holds no physics: everything here maps a scene field onto a kernel or plugin parameter.
+
+use cushion_boundaries::{ArcFreeSurface, MirrorPoints, MirrorWalls, Slip, WallMotion};
+use cushion_kernel::particles::{NewParticle, PhaseId};
+use cushion_kernel::settings::{
+    Effects, EosClosure, PhaseModel, PhaseProperties, PpeSource, StepSettings, TimeStep,
+};
+use cushion_kernel::step::Capacity;
+use cushion_kernel::{Aabb, Vector};
+
+use crate::scene::{
+    ClosureKind, Effect, MotionLaw, Scene, Side, SlipKind, SourceKind, TimeStepRule,
+};
+
+/// A vector of dimension `D` from scene components (validated to have `D`).
+pub fn vector<const D: usize>(v: &[f64]) -> Vector<D> {
+    Vector::<D>::from_fn(|k, _| v.get(k).copied().unwrap_or(0.0))
+}
+
+/// Everything the kernel needs to start, for dimension `D`.
+pub struct Setup<const D: usize> {
+    /// Step settings.
+    pub settings: StepSettings<D>,
+    /// The initial particles.
+    pub particles: Vec<NewParticle<D>>,
+    /// The neighbour-search domain (the walls' reach, padded).
+    pub domain: Aabb<D>,
+    /// Buffer sizes.
+    pub capacity: Capacity,
+}
+
+/// The kernel settings of `scene` (validated).
+pub fn settings<const D: usize>(scene: &Scene) -> StepSettings<D> {
+    let l0 = scene.spacing;
+    let max_dt = match scene.time_step {
+        TimeStepRule::Fixed { dt } => dt,
+        TimeStepRule::Courant { max_dt, .. } => max_dt,
+    };
+    let gravity = if scene.has(Effect::Gravity) {
+        vector::<D>(&scene.gravity_vector())
+    } else {
+        Vector::<D>::zeros()
+    };
+    let mut s = StepSettings::<D>::water(l0, gravity, max_dt);
+    s.phases.clear();
+    for p in &scene.phases {
+        let model = match p.gas {
+            Some(g) => PhaseModel::Polytropic {
+                index: g.index,
+                reference_pressure: g.reference_pressure,
+            },
+            None => PhaseModel::Incompressible,
+        };
+        // Validated: at most MAX_PHASES.
+        let _ = s.phases.push(PhaseProperties {
+            density: p.density,
+            viscosity: p.viscosity,
+            model,
+        });
+    }
+    let mut effects = Effects::NONE;
+    for (effect, flag) in [
+        (Effect::Gravity, Effects::GRAVITY),
+        (Effect::Viscosity, Effects::VISCOSITY),
+        (Effect::FreeSurface, Effects::FREE_SURFACE),
+        (Effect::Shifting, Effects::SHIFTING),
+        (Effect::Collision, Effects::COLLISION),
+        (Effect::NoTension, Effects::NO_TENSION),
+    ] {
+        if scene.has(effect) {
+            effects = effects | flag;
+        }
+    }
+    s.effects = effects;
+    s.time_step = match scene.time_step {
+        TimeStepRule::Fixed { dt } => TimeStep::Fixed { dt },
+        TimeStepRule::Courant { max_dt, courant } => TimeStep::Courant { max_dt, courant },
+    };
+    let n = &scene.numerics;
+    let alpha = n.alpha.unwrap_or(0.01);
+    if let Some(source) = n.source {
+        s.source = match source {
+            SourceKind::Mixed => PpeSource::Mixed { alpha },
+            SourceKind::Divergence => PpeSource::Divergence,
+            SourceKind::Density => PpeSource::Density,
+            SourceKind::RelaxedDensity => PpeSource::RelaxedDensity { alpha },
+        };
+    } else if n.alpha.is_some() {
+        s.source = PpeSource::Mixed { alpha };
+    }
+    if let Some(c) = n.closure {
+        s.closure = match c {
+            ClosureKind::Tangent => EosClosure::Tangent,
+            ClosureKind::Linearised => EosClosure::Linearised,
+        };
+    }
+    s.gas_alpha = n.gas_alpha;
+    if let Some(t) = n.pressure_theta {
+        s.pressure_theta = t;
+    }
+    if let Some(g) = n.shift_gas {
+        s.shifting.gas = g;
+    }
+    if let Some(v) = n.max_speed {
+        s.max_speed = v;
+    }
+    s
+}
+
+/// The particles, domain and capacities of `scene` (validated).
+pub fn setup<const D: usize>(scene: &Scene) -> Setup<D> {
+    let l0 = scene.spacing;
+    let mut particles = Vec::new();
+    for r in &scene.fluid {
+        let phase = scene.phase_index(&r.phase).unwrap_or(0);
+        let rho = scene.phases[phase].density;
+        let v = vector::<D>(r.velocity.as_deref().unwrap_or(&[]));
+        let counts: Vec<usize> = (0..D)
+            .map(|a| ((r.max[a] - r.min[a]) / l0).round() as usize)
+            .collect();
+        let total: usize = counts.iter().product();
+        for k in 0..total {
+            let mut rem = k;
+            let position = Vector::<D>::from_fn(|a, _| {
+                let i = rem % counts[a];
+                rem /= counts[a];
+                r.min[a] + (i as f64 + 0.5) * l0
+            });
+            let velocity = match &r.velocity_gradient {
+                Some(g) => {
+                    let offset = position - vector::<D>(&r.min);
+                    v + Vector::<D>::from_fn(|a, _| {
+                        (0..D).map(|b| g[a][b] * offset[b]).sum::<f64>()
+                    })
+                }
+                None => v,
+            };
+            particles.push(NewParticle {
+                position,
+                velocity,
+                phase: PhaseId(phase as u8),
+                rest_density: rho,
+            });
+        }
+    }
+    // The domain: the walls' extent, padded by the walls' travel over the run and 10 L0.
+    let (lo, hi) = scene.wall_bounds().unwrap_or((vec![0.0; D], vec![1.0; D]));
+    let travel = scene
+        .walls
+        .motions
+        .iter()
+        .map(|m| law_reach(&m.law, scene.end_time))
+        .fold(0.0, f64::max);
+    let pad = 10.0 * l0 + travel;
+    let domain = Aabb::new(
+        Vector::<D>::from_fn(|a, _| lo[a] - pad),
+        Vector::<D>::from_fn(|a, _| hi[a] + pad),
+    );
+    let n = particles.len();
+    let capacity = Capacity {
+        fluid: n,
+        ghosts: if D == 1 { 32 } else { 2 * n + 64 },
+        max_neighbours: scene
+            .numerics
+            .max_neighbours
+            .unwrap_or(if D == 1 { 24 } else { 64 }),
+    };
+    Setup {
+        settings: settings::<D>(scene),
+        particles,
+        domain,
+        capacity,
+    }
+}
+
+/// The largest displacement of a motion law over `[0, end]` (m).
+fn law_reach(law: &MotionLaw, end: f64) -> f64 {
+    match *law {
+        MotionLaw::Linear { velocity } => velocity.abs() * end,
+        MotionLaw::Sinusoid { amplitude, .. } => amplitude.abs(),
+    }
+}
+
+/// The kernel-side motion of a scene law.
+pub fn motion(law: &MotionLaw) -> WallMotion {
+    match *law {
+        MotionLaw::Linear { velocity } => WallMotion::Linear { velocity },
+        MotionLaw::Sinusoid { amplitude, omega } => WallMotion::Sinusoid { amplitude, omega },
+    }
+}
+
+/// The 2D plugins: mirror walls and, with the `free-surface` effect, the arc method.
+pub type Plugins2 = (MirrorWalls, Option<ArcFreeSurface>);
+
+/// The 2D boundary plugins of `scene`.
+pub fn plugins_2d(scene: &Scene) -> Result<Plugins2, String> {
+    let w = &scene.walls;
+    let slip = match w.slip {
+        SlipKind::NoSlip => Slip::NoSlip,
+        SlipKind::FreeSlip => Slip::FreeSlip,
+    };
+    let mut walls = MirrorWalls::new(slip);
+    let err = |what: String| move |e: cushion_boundaries::PluginError| format!("{what}: {e}");
+    for (k, b) in w.boxes.iter().enumerate() {
+        let (min, max) = (vector::<2>(&b.min), vector::<2>(&b.max));
+        let corners = if b.open_top {
+            vec![
+                Vector::<2>::new(min[0], max[1]),
+                min,
+                Vector::<2>::new(max[0], min[1]),
+                max,
+            ]
+        } else {
+            vec![
+                min,
+                Vector::<2>::new(max[0], min[1]),
+                max,
+                Vector::<2>::new(min[0], max[1]),
+            ]
+        };
+        walls
+            .polyline(&corners, !b.open_top)
+            .map_err(err(format!("walls.boxes[{k}]")))?;
+    }
+    for (k, l) in w.polylines.iter().enumerate() {
+        let points: Vec<Vector<2>> = l.points.iter().map(|p| vector::<2>(p)).collect();
+        walls
+            .polyline(&points, l.closed)
+            .map_err(err(format!("walls.polylines[{k}]")))?;
+    }
+    for (k, m) in w.motions.iter().enumerate() {
+        let dir = vector::<2>(m.direction.as_deref().unwrap_or(&[1.0, 0.0]));
+        walls
+            .set_motion(m.wall, dir, motion(&m.law))
+            .map_err(err(format!("walls.motions[{k}]")))?;
+    }
+    if let Some(g) = w.guard {
+        walls = walls.with_guard(g);
+    }
+    let arc = scene.has(Effect::FreeSurface).then(ArcFreeSurface::default);
+    Ok((walls, arc))
+}
+
+/// The 1D boundary plugin of `scene`: mirror points.
+pub fn plugins_1d(scene: &Scene) -> Result<MirrorPoints, String> {
+    let mut points = MirrorPoints::new();
+    for (k, p) in scene.walls.points.iter().enumerate() {
+        let side = match p.fluid {
+            Side::Right => 1.0,
+            Side::Left => -1.0,
+        };
+        let law = scene
+            .walls
+            .motions
+            .iter()
+            .find(|m| m.wall == k)
+            .map_or(WallMotion::Fixed, |m| motion(&m.law));
+        points
+            .add(p.x, side, law)
+            .map_err(|e| format!("walls.points[{k}]: {e}"))?;
+    }
+    Ok(points)
+}

@@ -1,0 +1,607 @@
+//! `cushion run`: step a scene to its end time, writing probes, ParaView frames, plots and a
+//! summary. Every file is written atomically; an interrupted or failed run keeps everything
+//! written so far and still writes its summary.
+
+use std::collections::BTreeMap;
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::Ordering;
+use std::time::Instant;
+
+use cushion_kernel::boundary::Boundary;
+use cushion_kernel::linsolve::{LinearSolver, Preconditioner, SolverSettings};
+use cushion_kernel::particles::ParticleFlags;
+use cushion_kernel::step::{STAGES, Simulation, Stage, StepReport};
+use serde::Serialize;
+
+use crate::build::{self, Setup};
+use crate::output;
+use crate::plot;
+use crate::probes::{self, Resolved};
+use crate::scene::{Scene, SolverKind};
+use crate::vtk;
+use crate::{Failure, STOP};
+
+/// How a run ended.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum Outcome {
+    /// Reached the end time.
+    Completed,
+    /// Stopped by Ctrl-C after a step.
+    Interrupted,
+    /// A step failed (the kernel's error).
+    Failed(String),
+}
+
+/// Run `scene`, writing into `out`. `origin` says where the scene came from (summary).
+pub fn run(scene: &Scene, origin: &str, out: &Path) -> Result<Outcome, Failure> {
+    output::ensure_dir(out)?;
+    output::ensure_dir(&out.join("frames"))?;
+    output::write_atomic(&out.join("scene.toml"), scene.to_toml().as_bytes())?;
+    match scene.dimension {
+        1 => {
+            let plugins = build::plugins_1d(scene).map_err(Failure::input)?;
+            with_solver(scene, origin, out, build::setup::<1>(scene), plugins)
+        }
+        _ => {
+            let plugins = build::plugins_2d(scene).map_err(Failure::input)?;
+            with_solver(scene, origin, out, build::setup::<2>(scene), plugins)
+        }
+    }
+}
+
+fn with_solver<const D: usize, B: Boundary<D>>(
+    scene: &Scene,
+    origin: &str,
+    out: &Path,
+    setup: Setup<D>,
+    plugins: B,
+) -> Result<Outcome, Failure> {
+    let solver = SolverSettings {
+        tolerance: scene.solver.tolerance,
+        max_iterations: scene.solver.max_iterations,
+    };
+    let built = |e: cushion_kernel::KernelError| {
+        Failure::input(format!("cannot set the simulation up: {e}"))
+    };
+    let Setup {
+        settings,
+        particles,
+        domain,
+        capacity,
+    } = setup;
+    let ctx = Context { scene, origin, out };
+    match scene.solver.kind {
+        SolverKind::BicgstabIlu0 | SolverKind::BicgstabJacobi => {
+            let pre = if scene.solver.kind == SolverKind::BicgstabIlu0 {
+                Preconditioner::Ilu0
+            } else {
+                Preconditioner::Jacobi
+            };
+            let sim = Simulation::boxed(settings, particles, domain, capacity, solver, pre)
+                .map_err(built)?;
+            drive(&ctx, sim, plugins)
+        }
+        SolverKind::FaerLu => {
+            let sim = Simulation::boxed_with(
+                settings,
+                particles,
+                domain,
+                capacity,
+                cushion_kernel::faer_lu::FaerLu::new(),
+            )
+            .map_err(built)?;
+            drive(&ctx, sim, plugins)
+        }
+    }
+}
+
+struct Context<'a> {
+    scene: &'a Scene,
+    origin: &'a str,
+    out: &'a Path,
+}
+
+/// A wall clock for the kernel's per-stage timing.
+struct WallClock(Instant);
+
+impl cushion_kernel::step::Clock for WallClock {
+    fn now_ns(&mut self) -> u64 {
+        self.0.elapsed().as_nanos() as u64
+    }
+}
+
+/// Probe samples: one row per step.
+struct ProbeTable {
+    names: Vec<String>,
+    units: Vec<&'static str>,
+    rows: Vec<(f64, Vec<f64>)>,
+}
+
+impl ProbeTable {
+    fn csv(&self) -> String {
+        let mut s = String::from("t");
+        for (n, u) in self.names.iter().zip(&self.units) {
+            s.push_str(&format!(",{n} ({u})"));
+        }
+        s.push('\n');
+        for (t, v) in &self.rows {
+            s.push_str(&format!("{t:.9}"));
+            for x in v {
+                s.push_str(&format!(",{x:.9e}"));
+            }
+            s.push('\n');
+        }
+        s
+    }
+}
+
+#[derive(Serialize)]
+struct StageTime {
+    stage: &'static str,
+    ms_per_step: f64,
+    share: f64,
+}
+
+#[derive(Serialize)]
+struct SolverSummary {
+    kind: SolverKind,
+    mean_iterations: f64,
+    max_iterations: u32,
+    max_residual: f64,
+}
+
+#[derive(Serialize)]
+struct Summary<'a> {
+    scene: &'a str,
+    description: &'a str,
+    origin: &'a str,
+    dimension: u8,
+    spacing_m: f64,
+    status: &'static str,
+    error: Option<String>,
+    particles: BTreeMap<String, usize>,
+    particles_total: usize,
+    effects: Vec<&'static str>,
+    steps: u64,
+    simulated_time_s: f64,
+    end_time_s: f64,
+    wall_time_s: f64,
+    ms_per_step: f64,
+    stages: Vec<StageTime>,
+    solver: SolverSummary,
+    largest_speed_m_per_s: f64,
+    largest_eos_gap: f64,
+    probes_last: BTreeMap<String, f64>,
+    frames: usize,
+    outputs: Vec<String>,
+}
+
+#[derive(Default)]
+struct Totals {
+    steps: u64,
+    iterations: u64,
+    max_iterations: u32,
+    max_residual: f64,
+    stage_ns: [u64; STAGES],
+    max_speed: f64,
+    max_eos_gap: f64,
+}
+
+impl Totals {
+    fn add(&mut self, r: &StepReport) {
+        self.steps += 1;
+        self.iterations += u64::from(r.solve.iterations);
+        self.max_iterations = self.max_iterations.max(r.solve.iterations);
+        self.max_residual = self.max_residual.max(r.solve.residual);
+        for (t, s) in self.stage_ns.iter_mut().zip(r.stage_ns) {
+            *t += s;
+        }
+        self.max_speed = self.max_speed.max(r.max_speed);
+        self.max_eos_gap = self.max_eos_gap.max(r.max_eos_gap);
+    }
+}
+
+/// Progress on stderr: a bar on a terminal, plain lines otherwise.
+struct Progress {
+    bar: Option<indicatif::ProgressBar>,
+    end: f64,
+    last_line: Instant,
+    started: Instant,
+}
+
+impl Progress {
+    fn new(end: f64) -> Self {
+        let bar = std::io::stderr().is_terminal().then(|| {
+            let b = indicatif::ProgressBar::new(1000);
+            if let Ok(style) = indicatif::ProgressStyle::with_template(
+                "{bar:40.cyan/blue} {percent:>3}% {msg} [{elapsed_precise}, ETA {eta}]",
+            ) {
+                b.set_style(style);
+            }
+            b
+        });
+        Self {
+            bar,
+            end,
+            last_line: Instant::now(),
+            started: Instant::now(),
+        }
+    }
+
+    fn update(&mut self, t: f64, steps: u64) {
+        let rate = steps as f64 / self.started.elapsed().as_secs_f64().max(1e-9);
+        let msg = format!(
+            "t = {t:.4} / {:.4} s, {steps} steps, {rate:.1} steps/s",
+            self.end
+        );
+        match &self.bar {
+            Some(b) => {
+                b.set_position((1000.0 * t / self.end).clamp(0.0, 1000.0) as u64);
+                b.set_message(msg);
+            }
+            None => {
+                if self.last_line.elapsed().as_secs_f64() >= 10.0 {
+                    let left = (self.end - t) / t.max(1e-12) * self.started.elapsed().as_secs_f64();
+                    eprintln!("{msg}, about {left:.0} s left");
+                    self.last_line = Instant::now();
+                }
+            }
+        }
+    }
+
+    fn finish(&self) {
+        if let Some(b) = &self.bar {
+            b.finish_and_clear();
+        }
+    }
+}
+
+fn padded<const D: usize>(v: &cushion_kernel::Vector<D>) -> [f64; 3] {
+    let mut p = [0.0; 3];
+    for (k, x) in p.iter_mut().enumerate().take(D) {
+        *x = v[k];
+    }
+    p
+}
+
+struct Writer<'a> {
+    out: &'a Path,
+    frames: Vec<(f64, String)>,
+    outputs: Vec<String>,
+}
+
+impl Writer<'_> {
+    fn frame<const D: usize, S: LinearSolver>(
+        &mut self,
+        sim: &Simulation<'_, D, S>,
+        failed: bool,
+    ) -> Result<(), Failure> {
+        let p = sim.particles();
+        let position: Vec<[f64; 3]> = p.position().iter().map(padded).collect();
+        let velocity: Vec<[f64; 3]> = p.velocity().iter().map(padded).collect();
+        let phase: Vec<u8> = p.phase().iter().map(|q| q.0).collect();
+        let free: Vec<bool> = p
+            .flags()
+            .iter()
+            .map(|f| f.contains(ParticleFlags::FREE_SURFACE))
+            .collect();
+        let k = self.frames.len();
+        let name = if failed {
+            format!("frames/frame_{k:06}_failed.vtp")
+        } else {
+            format!("frames/frame_{k:06}.vtp")
+        };
+        let text = vtk::vtp(&vtk::Frame {
+            time: sim.time(),
+            step: sim.steps(),
+            failed,
+            position: &position,
+            velocity: &velocity,
+            pressure: p.pressure(),
+            phase: &phase,
+            free_surface: &free,
+        });
+        output::write_atomic(&self.out.join(&name), text.as_bytes())?;
+        self.frames.push((sim.time(), name));
+        output::write_atomic(
+            &self.out.join("frames.pvd"),
+            vtk::pvd(&self.frames).as_bytes(),
+        )
+    }
+
+    fn snapshot<const D: usize, S: LinearSolver>(
+        &mut self,
+        scene: &Scene,
+        sim: &Simulation<'_, D, S>,
+        file: &str,
+    ) -> Result<(), Failure> {
+        let p = sim.particles();
+        let position: Vec<[f64; 2]> = p
+            .position()
+            .iter()
+            .map(|v| {
+                let q = padded(v);
+                [q[0], q[1]]
+            })
+            .collect();
+        let phase: Vec<u8> = p.phase().iter().map(|q| q.0).collect();
+        let title = format!(
+            "{}, t = {:.3} s (blue water, orange air)",
+            scene.name,
+            sim.time()
+        );
+        draw_layout(
+            scene,
+            &self.out.join(file),
+            &title,
+            &position,
+            &phase,
+            p.pressure(),
+            true,
+        )?;
+        self.outputs.push(file.to_string());
+        Ok(())
+    }
+}
+
+/// Draw particles (a `show` layout or a run snapshot).
+pub fn draw_layout(
+    scene: &Scene,
+    path: &Path,
+    title: &str,
+    position: &[[f64; 2]],
+    phase: &[u8],
+    pressure: &[f64],
+    with_pressure: bool,
+) -> Result<(), Failure> {
+    let (lo, hi) = scene
+        .wall_bounds()
+        .unwrap_or((vec![0.0, 0.0], vec![1.0, 1.0]));
+    let pad = 2.0 * scene.spacing;
+    let extent = if scene.dimension == 1 {
+        ([lo[0] - pad, 0.0], [hi[0] + pad, 1.0])
+    } else {
+        ([lo[0] - pad, lo[1] - pad], [hi[0] + pad, hi[1] + pad])
+    };
+    plot::snapshot(
+        path,
+        &plot::Snapshot {
+            title,
+            position,
+            phase,
+            pressure,
+            extent,
+            one_dimensional: scene.dimension == 1,
+            with_pressure,
+        },
+    )
+}
+
+fn drive<const D: usize, S: LinearSolver, B: Boundary<D>>(
+    ctx: &Context<'_>,
+    mut sim: Simulation<'static, D, S>,
+    mut plugins: B,
+) -> Result<Outcome, Failure> {
+    let scene = ctx.scene;
+    let probes: Vec<Resolved<D>> = probes::resolve::<D>(scene);
+    let mut table = ProbeTable {
+        names: scene.probes.iter().map(|p| p.name().to_string()).collect(),
+        units: scene.probes.iter().map(|p| p.unit()).collect(),
+        rows: Vec::new(),
+    };
+    let frame_every = scene.output.frame_every.unwrap_or(scene.end_time / 50.0);
+    let mut next_frame = 0.0;
+    let mut snapshots: Vec<f64> = scene.output.snapshots.clone();
+    snapshots.sort_by(f64::total_cmp);
+    let mut next_snapshot = 0;
+    let mut writer = Writer {
+        out: ctx.out,
+        frames: Vec::new(),
+        outputs: Vec::new(),
+    };
+    let l0 = scene.spacing;
+    let p_atm = sim.settings().atmospheric_pressure;
+    let mut totals = Totals::default();
+    let mut progress = Progress::new(scene.end_time);
+    let mut clock = WallClock(Instant::now());
+    let started = Instant::now();
+    let mut outcome = Outcome::Completed;
+    let mut last_csv = Instant::now();
+    let take_frames = frame_every > 0.0;
+    if take_frames {
+        writer.frame(&sim, false)?;
+        next_frame += frame_every;
+    }
+    while sim.time() < scene.end_time - 1e-12 {
+        if STOP.load(Ordering::Relaxed) {
+            outcome = Outcome::Interrupted;
+            break;
+        }
+        match sim.step_timed(&mut plugins, &mut clock) {
+            Ok(r) => totals.add(&r),
+            Err(e) => {
+                outcome = Outcome::Failed(format!(
+                    "step {} at t = {:.6} s failed: {e}",
+                    sim.steps() + 1,
+                    sim.time()
+                ));
+                writer.frame(&sim, true)?;
+                break;
+            }
+        }
+        let t = sim.time();
+        let values = probes
+            .iter()
+            .map(|p| probes::read(p, sim.particles(), sim.gfd(), l0, p_atm))
+            .collect();
+        table.rows.push((t, values));
+        if take_frames && t >= next_frame - 1e-9 {
+            writer.frame(&sim, false)?;
+            while next_frame <= t + 1e-9 {
+                next_frame += frame_every;
+            }
+        }
+        while next_snapshot < snapshots.len() && t >= snapshots[next_snapshot] - 1e-9 {
+            let file = format!("snapshot_t{:.3}s.png", snapshots[next_snapshot]);
+            writer.snapshot(scene, &sim, &file)?;
+            next_snapshot += 1;
+        }
+        // Keep the probe file current on long runs (rewritten atomically).
+        if last_csv.elapsed().as_secs_f64() > 30.0 {
+            output::write_atomic(&ctx.out.join("probes.csv"), table.csv().as_bytes())?;
+            last_csv = Instant::now();
+        }
+        progress.update(t, totals.steps);
+    }
+    progress.finish();
+    let wall = started.elapsed().as_secs_f64();
+    output::write_atomic(&ctx.out.join("probes.csv"), table.csv().as_bytes())?;
+    writer.outputs.push("probes.csv".into());
+    if !writer.frames.is_empty() {
+        writer.outputs.push("frames.pvd".into());
+    }
+    for (unit, file, label) in [
+        ("Pa", "probes_pressure.png", "gauge pressure (Pa)"),
+        ("m", "probes_position.png", "position (m)"),
+    ] {
+        let series: Vec<plot::Series<'_>> = table
+            .names
+            .iter()
+            .enumerate()
+            .filter(|(k, _)| table.units[*k] == unit)
+            .map(|(k, name)| plot::Series {
+                label: name,
+                points: table.rows.iter().map(|(t, v)| (*t, v[k])).collect(),
+            })
+            .collect();
+        if !series.is_empty() && !table.rows.is_empty() {
+            plot::lines_only(
+                &ctx.out.join(file),
+                &format!("{}: probes", scene.name),
+                "t (s)",
+                label,
+                &series,
+            )?;
+            writer.outputs.push(file.into());
+        }
+    }
+    let mut particles = BTreeMap::new();
+    for (k, ph) in scene.phases.iter().enumerate() {
+        let n = sim
+            .particles()
+            .phase()
+            .iter()
+            .filter(|q| q.0 as usize == k)
+            .count();
+        particles.insert(ph.name.clone(), n);
+    }
+    let stage_total: u64 = totals.stage_ns.iter().sum();
+    let steps = totals.steps.max(1) as f64;
+    let summary = Summary {
+        scene: &scene.name,
+        description: &scene.description,
+        origin: ctx.origin,
+        dimension: scene.dimension,
+        spacing_m: l0,
+        status: match outcome {
+            Outcome::Completed => "completed",
+            Outcome::Interrupted => "interrupted",
+            Outcome::Failed(_) => "failed",
+        },
+        error: match &outcome {
+            Outcome::Failed(e) => Some(e.clone()),
+            _ => None,
+        },
+        particles_total: sim.particles().len(),
+        particles,
+        effects: scene.effects.iter().map(|e| e.name()).collect(),
+        steps: totals.steps,
+        simulated_time_s: sim.time(),
+        end_time_s: scene.end_time,
+        wall_time_s: wall,
+        ms_per_step: 1e3 * wall / steps,
+        stages: Stage::ALL
+            .iter()
+            .zip(totals.stage_ns)
+            .map(|(s, ns)| StageTime {
+                stage: s.name(),
+                ms_per_step: ns as f64 * 1e-6 / steps,
+                share: ns as f64 / stage_total.max(1) as f64,
+            })
+            .collect(),
+        solver: SolverSummary {
+            kind: scene.solver.kind,
+            mean_iterations: totals.iterations as f64 / steps,
+            max_iterations: totals.max_iterations,
+            max_residual: totals.max_residual,
+        },
+        largest_speed_m_per_s: totals.max_speed,
+        largest_eos_gap: totals.max_eos_gap,
+        probes_last: table
+            .names
+            .iter()
+            .enumerate()
+            .filter_map(|(k, n)| table.rows.last().map(|(_, v)| (n.clone(), v[k])))
+            .collect(),
+        frames: writer.frames.len(),
+        outputs: writer.outputs.clone(),
+    };
+    let json = serde_json::to_string_pretty(&summary)
+        .map_err(|e| Failure::run(format!("cannot encode the summary: {e}")))?;
+    output::write_atomic(&ctx.out.join("summary.json"), json.as_bytes())?;
+    print_summary(&summary, ctx.out);
+    Ok(outcome)
+}
+
+fn print_summary(s: &Summary<'_>, out: &Path) {
+    println!(
+        "{}: {} after {} steps, t = {:.4} s of {:.4} s, {} particles ({}), {:.1} s wall, {:.2} ms/step",
+        s.scene,
+        s.status,
+        s.steps,
+        s.simulated_time_s,
+        s.end_time_s,
+        s.particles_total,
+        s.particles
+            .iter()
+            .map(|(k, v)| format!("{k} {v}"))
+            .collect::<Vec<_>>()
+            .join(", "),
+        s.wall_time_s,
+        s.ms_per_step
+    );
+    if let Some(e) = &s.error {
+        println!("error: {e}");
+    }
+    let stages: Vec<String> = s
+        .stages
+        .iter()
+        .map(|t| {
+            format!(
+                "{} {:.3} ms ({:.0} %)",
+                t.stage,
+                t.ms_per_step,
+                100.0 * t.share
+            )
+        })
+        .collect();
+    println!("per stage: {}", stages.join(", "));
+    println!(
+        "solver: {:.1} iterations/step (max {}), largest residual {:.1e}",
+        s.solver.mean_iterations, s.solver.max_iterations, s.solver.max_residual
+    );
+    for (k, v) in &s.probes_last {
+        println!("probe {k} at the end: {v:.6e}");
+    }
+    println!(
+        "outputs in {}: {} (ParaView: open frames.pvd)",
+        out.display(),
+        s.outputs.join(", ")
+    );
+}
+
+/// The default output folder of a scene.
+pub fn default_out(scene: &Scene) -> PathBuf {
+    crate::default_out(&scene.name)
+}

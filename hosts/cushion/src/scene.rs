@@ -1,0 +1,1257 @@
+//! Scene files: what a run simulates, in TOML, SI units throughout. The field-by-field
+//! reference is `docs/scenes.md`; the built-in scenes in `hosts/cushion/scenes/` are worked
+//! examples.
+//!
+//! Parsing (`Scene::parse`) checks syntax, types and unknown fields; `Scene::validate` checks
+//! every value and their consistency and returns *all* problems, each naming the field, the
+//! value and why it is refused.
+
+use std::fmt;
+
+use serde::{Deserialize, Serialize};
+
+/// Most particles a scene may ask for (about 2 GB of state at ≈ 3 kB per particle).
+pub const MAX_PARTICLES: usize = 1_000_000;
+
+/// A whole scene.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Scene {
+    /// Short name (output folder, plot titles).
+    pub name: String,
+    /// One line on what the scene is.
+    #[serde(default)]
+    pub description: String,
+    /// 1 (a tube along x) or 2 (the x–y plane, y up).
+    pub dimension: u8,
+    /// Initial particle spacing L0 (m).
+    pub spacing: f64,
+    /// Simulated time at the end (s); every run starts at t = 0 (motion laws too).
+    pub end_time: f64,
+    /// The effects to simulate; everything not listed is off and costs nothing.
+    pub effects: Vec<Effect>,
+    /// Gravitational acceleration (m/s², one component per dimension). Default: 9.81 m/s²
+    /// along −y in 2D, none in 1D. Used only with the `gravity` effect.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub gravity: Option<Vec<f64>>,
+    /// The fluids; a particle's phase is the index of its phase here.
+    pub phases: Vec<Phase>,
+    /// The solid walls.
+    pub walls: Walls,
+    /// Fluid regions, filled on the lattice `min + (k + ½) L0`.
+    pub fluid: Vec<FluidRegion>,
+    /// What to measure.
+    #[serde(default)]
+    pub probes: Vec<Probe>,
+    /// Δt rule.
+    pub time_step: TimeStepRule,
+    /// Linear solver of the pressure equation.
+    #[serde(default)]
+    pub solver: Solver,
+    /// Method parameters (defaults: the kernel's).
+    #[serde(default)]
+    pub numerics: Numerics,
+    /// What to write, and how often.
+    #[serde(default)]
+    pub output: Output,
+}
+
+/// An effect a scene may switch on.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Effect {
+    /// Gravity (the `gravity` vector).
+    Gravity,
+    /// Viscous stress (each phase's `viscosity`; harmonic mean across phases, Eq. A11).
+    Viscosity,
+    /// More than one phase (the density-weighted operators of Eqs. 12–13).
+    SecondPhase,
+    /// Compressible gas phases (the polytropic law, Eqs. 17–24).
+    Compressibility,
+    /// Walls moved by a motion law (`walls.motions`).
+    MovingWalls,
+    /// Free-surface detection (the arc method) with the atmospheric pressure on it.
+    FreeSurface,
+    /// Fickian particle shifting (Lind et al. 2012).
+    Shifting,
+    /// The collision guard between approaching particles (Koshizuka et al. 1998).
+    Collision,
+    /// No tension in incompressible phases: negative gauge pressures are set to zero.
+    NoTension,
+}
+
+impl Effect {
+    /// The name used in scene files.
+    pub fn name(self) -> &'static str {
+        match self {
+            Effect::Gravity => "gravity",
+            Effect::Viscosity => "viscosity",
+            Effect::SecondPhase => "second-phase",
+            Effect::Compressibility => "compressibility",
+            Effect::MovingWalls => "moving-walls",
+            Effect::FreeSurface => "free-surface",
+            Effect::Shifting => "shifting",
+            Effect::Collision => "collision",
+            Effect::NoTension => "no-tension",
+        }
+    }
+}
+
+/// One fluid.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Phase {
+    /// Name, used by fluid regions and probes.
+    pub name: String,
+    /// Reference density ρ₀ (kg/m³).
+    pub density: f64,
+    /// Dynamic viscosity μ (Pa·s).
+    #[serde(default)]
+    pub viscosity: f64,
+    /// A gas: compressible by the polytropic law. Absent: incompressible.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub gas: Option<Gas>,
+}
+
+/// The polytropic law `p/ρⁿ = p₀/ρ₀ⁿ` of a gas phase.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Gas {
+    /// Polytropic index n (1.0 isothermal … 1.4 adiabatic air).
+    pub index: f64,
+    /// Absolute pressure p₀ at the reference density (Pa).
+    #[serde(default = "atmosphere")]
+    pub reference_pressure: f64,
+}
+
+fn atmosphere() -> f64 {
+    101_325.0
+}
+
+/// Velocity condition on the walls.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum SlipKind {
+    /// No-slip (default).
+    #[default]
+    NoSlip,
+    /// Free-slip.
+    FreeSlip,
+}
+
+/// The walls: boxes and polylines in 2D, points in 1D.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Walls {
+    /// Velocity condition (2D).
+    #[serde(default)]
+    pub slip: SlipKind,
+    /// 2D rectangular tanks. Walls are numbered in the order added: a closed box adds bottom,
+    /// right, top, left; an open one left, bottom, right.
+    #[serde(default)]
+    pub boxes: Vec<WallBox>,
+    /// 2D polylines, fluid on the left of each segment.
+    #[serde(default)]
+    pub polylines: Vec<Polyline>,
+    /// 1D walls (points), numbered in order.
+    #[serde(default)]
+    pub points: Vec<WallPoint>,
+    /// Wall motions (needs the `moving-walls` effect).
+    #[serde(default)]
+    pub motions: Vec<Motion>,
+    /// Keep particles at least this many L0 inside the walls (2D; a collision guard).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub guard: Option<f64>,
+}
+
+/// A rectangular tank.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct WallBox {
+    /// Lower-left corner (m).
+    pub min: Vec<f64>,
+    /// Upper-right corner (m).
+    pub max: Vec<f64>,
+    /// No lid.
+    #[serde(default)]
+    pub open_top: bool,
+}
+
+/// A chain of walls.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Polyline {
+    /// Corner points (m).
+    pub points: Vec<Vec<f64>>,
+    /// Join the last point back to the first.
+    #[serde(default)]
+    pub closed: bool,
+}
+
+/// A 1D wall.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct WallPoint {
+    /// Rest position (m).
+    pub x: f64,
+    /// Which side the fluid is on.
+    pub fluid: Side,
+}
+
+/// Side of a 1D wall.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Side {
+    /// Larger x.
+    Right,
+    /// Smaller x.
+    Left,
+}
+
+/// A wall moved by a law.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Motion {
+    /// Index of the wall (see [`Walls`] for the numbering).
+    pub wall: usize,
+    /// Direction of travel (2D; unit length not required). 1D walls move along x.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub direction: Option<Vec<f64>>,
+    /// The displacement law.
+    pub law: MotionLaw,
+}
+
+/// Displacement x(t) of a moving wall from its rest position (m).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
+pub enum MotionLaw {
+    /// `x = velocity · t`.
+    Linear {
+        /// Velocity (m/s).
+        velocity: f64,
+    },
+    /// `x = amplitude · sin(ω t)`.
+    Sinusoid {
+        /// Amplitude (m).
+        amplitude: f64,
+        /// Angular frequency ω (rad/s).
+        omega: f64,
+    },
+}
+
+/// A box of fluid.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FluidRegion {
+    /// Phase name.
+    pub phase: String,
+    /// Lower corner (m).
+    pub min: Vec<f64>,
+    /// Upper corner (m).
+    pub max: Vec<f64>,
+    /// Initial velocity at `min` (m/s); default at rest.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub velocity: Option<Vec<f64>>,
+    /// Initial velocity gradient G (1/s, one row per velocity component): the velocity at `x`
+    /// is `velocity + G (x − min)` (a gas already compressing uniformly). Default: uniform.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub velocity_gradient: Option<Vec<Vec<f64>>>,
+}
+
+/// A measurement, sampled after every step into `probes.csv`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
+pub enum Probe {
+    /// Gauge pressure at a point (Pa), typically on a wall: the kernel-weighted average over
+    /// particles within `radius` of each one's pressure extrapolated to the point with its GFD
+    /// gradient; 0 when no particle is near (dry).
+    Pressure {
+        /// Column name.
+        name: String,
+        /// The point (m).
+        point: Vec<f64>,
+        /// Averaging radius (m); default 2.1 L0.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        radius: Option<f64>,
+    },
+    /// Mean gauge pressure (Pa) of the particles of `phase` inside the box `[min, max]` (an
+    /// air pocket's area average); 0 when none is inside.
+    PocketPressure {
+        /// Column name.
+        name: String,
+        /// Phase name.
+        phase: String,
+        /// Lower corner (m).
+        min: Vec<f64>,
+        /// Upper corner (m).
+        max: Vec<f64>,
+    },
+    /// Mean absolute pressure (Pa) of every particle of `phase`.
+    MeanPressure {
+        /// Column name.
+        name: String,
+        /// Phase name.
+        phase: String,
+    },
+    /// The front of `phase` along x (m): the largest x of its particles plus L0/2.
+    Front {
+        /// Column name.
+        name: String,
+        /// Phase name.
+        phase: String,
+    },
+    /// Elevation of `phase` at `x` (m, 2D): the highest of its particles within L0 of x, plus
+    /// L0/2; 0 when none.
+    SurfaceElevation {
+        /// Column name.
+        name: String,
+        /// Phase name.
+        phase: String,
+        /// Where (m).
+        x: f64,
+    },
+}
+
+impl Probe {
+    /// The column name.
+    pub fn name(&self) -> &str {
+        match self {
+            Probe::Pressure { name, .. }
+            | Probe::PocketPressure { name, .. }
+            | Probe::MeanPressure { name, .. }
+            | Probe::Front { name, .. }
+            | Probe::SurfaceElevation { name, .. } => name,
+        }
+    }
+
+    /// The unit of its values.
+    pub fn unit(&self) -> &'static str {
+        match self {
+            Probe::Pressure { .. } | Probe::PocketPressure { .. } | Probe::MeanPressure { .. } => {
+                "Pa"
+            }
+            Probe::Front { .. } | Probe::SurfaceElevation { .. } => "m",
+        }
+    }
+}
+
+/// How Δt is chosen.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "rule", rename_all = "kebab-case", deny_unknown_fields)]
+pub enum TimeStepRule {
+    /// A fixed Δt (s).
+    Fixed {
+        /// Δt (s).
+        dt: f64,
+    },
+    /// `Δt = min(max_dt, courant · L0 / v_max)` (paper Eq. 11).
+    Courant {
+        /// Largest Δt (s).
+        max_dt: f64,
+        /// Courant number (default 0.2).
+        #[serde(default = "courant")]
+        courant: f64,
+    },
+}
+
+fn courant() -> f64 {
+    0.2
+}
+
+/// The pressure equation's linear solver.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Solver {
+    /// Which solver.
+    #[serde(default)]
+    pub kind: SolverKind,
+    /// Relative residual to stop at (Krylov solvers).
+    #[serde(default = "tolerance")]
+    pub tolerance: f64,
+    /// Iterations before giving up (Krylov solvers).
+    #[serde(default = "max_iterations")]
+    pub max_iterations: u32,
+}
+
+fn tolerance() -> f64 {
+    1e-8
+}
+
+fn max_iterations() -> u32 {
+    2000
+}
+
+impl Default for Solver {
+    fn default() -> Self {
+        Self {
+            kind: SolverKind::default(),
+            tolerance: tolerance(),
+            max_iterations: max_iterations(),
+        }
+    }
+}
+
+/// Linear solvers.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum SolverKind {
+    /// The kernel's BiCGSTAB with ILU(0) (default).
+    #[default]
+    BicgstabIlu0,
+    /// The kernel's BiCGSTAB with Jacobi.
+    BicgstabJacobi,
+    /// faer's sparse LU.
+    FaerLu,
+}
+
+/// Method parameters; each defaults to the kernel's `StepSettings::water`.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Numerics {
+    /// Source of the pressure equation: `mixed` (default), `divergence`, `density` (the
+    /// paper's Eq. 5) or `relaxed-density`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub source: Option<SourceKind>,
+    /// α of the `mixed` and `relaxed-density` sources (default 0.01).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub alpha: Option<f64>,
+    /// α of the gas rows' pull toward the kernel-sum density (default: `alpha`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub gas_alpha: Option<f64>,
+    /// EOS closure of the gas rows: `tangent` (default) or `linearised` (the paper's Eq. 21).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub closure: Option<ClosureKind>,
+    /// Time weight θ of the pressure in (0, 1] (default 1, the paper's scheme).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub pressure_theta: Option<f64>,
+    /// Shift gas particles too (with the `shifting` effect).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub shift_gas: Option<bool>,
+    /// A particle faster than this stops the run as blowing up (m/s; default 100).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max_speed: Option<f64>,
+    /// Neighbours per particle the buffers hold (default 64 in 2D, 24 in 1D).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max_neighbours: Option<usize>,
+}
+
+/// PPE sources.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum SourceKind {
+    /// Divergence plus relaxed density.
+    Mixed,
+    /// Velocity divergence.
+    Divergence,
+    /// The paper's density source.
+    Density,
+    /// Relaxed density.
+    RelaxedDensity,
+}
+
+/// EOS closures.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ClosureKind {
+    /// Tangent at the current pressure.
+    Tangent,
+    /// The paper's linearisation about the initial state.
+    Linearised,
+}
+
+/// Output cadence.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Output {
+    /// Simulated time between ParaView frames (s); 0: no frames. Default: 1/50 of the run.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub frame_every: Option<f64>,
+    /// Times (s) of PNG particle snapshots coloured by phase and pressure.
+    #[serde(default)]
+    pub snapshots: Vec<f64>,
+}
+
+/// One problem in a scene: the field, its value, and why it is refused.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct SceneError {
+    /// Dotted path of the field (`fluid[1].min`).
+    pub field: String,
+    /// The value as written.
+    pub value: String,
+    /// Why it is refused.
+    pub problem: String,
+}
+
+impl fmt::Display for SceneError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{} = {}: {}", self.field, self.value, self.problem)
+    }
+}
+
+impl Scene {
+    /// Parse a scene from TOML text (syntax, types, unknown fields).
+    pub fn parse(text: &str) -> Result<Scene, SceneError> {
+        toml::from_str(text).map_err(|e| syntax_error(&e, text))
+    }
+
+    /// Parse TOML text, applying `key=value` overrides (dotted paths, array items by index:
+    /// `time_step.max_dt=5e-4`, `probes.0.point=[3.22, 0.2]`) before reading it.
+    pub fn parse_with(text: &str, overrides: &[String]) -> Result<Scene, SceneError> {
+        let mut table: toml::Table = text.parse().map_err(|e| syntax_error(&e, text))?;
+        for o in overrides {
+            apply_override(&mut table, o)?;
+        }
+        let text = toml::to_string(&table).map_err(|e| SceneError {
+            field: "--set".into(),
+            value: overrides.join(" "),
+            problem: e.to_string(),
+        })?;
+        Scene::parse(&text)
+    }
+
+    /// The scene as TOML.
+    pub fn to_toml(&self) -> String {
+        // Every field is a plain value, map or sequence: serialisation cannot fail.
+        toml::to_string(self).unwrap_or_default()
+    }
+
+    /// Whether `effect` is on.
+    pub fn has(&self, effect: Effect) -> bool {
+        self.effects.contains(&effect)
+    }
+
+    /// The index of the phase called `name`.
+    pub fn phase_index(&self, name: &str) -> Option<usize> {
+        self.phases.iter().position(|p| p.name == name)
+    }
+
+    /// The gravity vector (m/s²).
+    pub fn gravity_vector(&self) -> Vec<f64> {
+        match &self.gravity {
+            Some(g) => g.clone(),
+            None if self.dimension == 2 => vec![0.0, -9.81],
+            None => vec![0.0; self.dimension as usize],
+        }
+    }
+
+    /// The number of lattice sites of each fluid region (the particles it will hold).
+    pub fn region_counts(&self) -> Vec<usize> {
+        self.fluid
+            .iter()
+            .map(|r| {
+                r.min
+                    .iter()
+                    .zip(&r.max)
+                    .map(|(a, b)| ((b - a) / self.spacing).round().max(0.0) as usize)
+                    .product()
+            })
+            .collect()
+    }
+
+    /// The bounding box of the walls at rest (m), per axis; `None` without walls.
+    pub fn wall_bounds(&self) -> Option<(Vec<f64>, Vec<f64>)> {
+        let d = self.dimension as usize;
+        let mut lo = vec![f64::INFINITY; d];
+        let mut hi = vec![f64::NEG_INFINITY; d];
+        let mut visit = |p: &[f64]| {
+            for k in 0..d.min(p.len()) {
+                lo[k] = lo[k].min(p[k]);
+                hi[k] = hi[k].max(p[k]);
+            }
+        };
+        for b in &self.walls.boxes {
+            visit(&b.min);
+            visit(&b.max);
+        }
+        for l in &self.walls.polylines {
+            l.points.iter().for_each(|p| visit(p));
+        }
+        for p in &self.walls.points {
+            visit(&[p.x]);
+        }
+        lo.iter().all(|v| v.is_finite()).then_some((lo, hi))
+    }
+
+    /// Every problem with the scene's values (empty: the scene is good).
+    pub fn validate(&self) -> Vec<SceneError> {
+        let mut e = Errors::default();
+        let d = self.dimension as usize;
+        if !(d == 1 || d == 2) {
+            e.add("dimension", self.dimension, "must be 1 or 2");
+            return e.0;
+        }
+        if self.name.trim().is_empty() {
+            e.add("name", "\"\"", "must not be empty");
+        }
+        e.positive("spacing", self.spacing);
+        if !(self.end_time.is_finite() && self.end_time > 0.0) {
+            e.add(
+                "end_time",
+                self.end_time,
+                "must be a finite time after the start (runs start at t = 0 s)",
+            );
+        }
+        if let Some(g) = &self.gravity {
+            e.vector("gravity", g, d);
+        }
+        for (k, eff) in self.effects.iter().enumerate() {
+            if self.effects[..k].contains(eff) {
+                e.add(&format!("effects[{k}]"), eff.name(), "listed twice");
+            }
+        }
+        self.validate_phases(&mut e);
+        self.validate_walls(&mut e, d);
+        self.validate_fluid(&mut e, d);
+        self.validate_probes(&mut e, d);
+        match self.time_step {
+            TimeStepRule::Fixed { dt } => e.positive("time_step.dt", dt),
+            TimeStepRule::Courant { max_dt, courant } => {
+                e.positive("time_step.max_dt", max_dt);
+                if !(courant > 0.0 && courant <= 1.0) {
+                    e.add("time_step.courant", courant, "must be in (0, 1]");
+                }
+            }
+        }
+        if !(self.solver.tolerance > 0.0 && self.solver.tolerance < 1.0) {
+            e.add(
+                "solver.tolerance",
+                self.solver.tolerance,
+                "must be in (0, 1)",
+            );
+        }
+        if self.solver.max_iterations == 0 {
+            e.add("solver.max_iterations", 0, "must be at least 1");
+        }
+        self.validate_numerics(&mut e);
+        if let Some(f) = self.output.frame_every
+            && !(f.is_finite() && f >= 0.0)
+        {
+            e.add(
+                "output.frame_every",
+                f,
+                "must be a time ≥ 0 s (0: no frames)",
+            );
+        }
+        for (k, &t) in self.output.snapshots.iter().enumerate() {
+            if !(t >= 0.0 && t <= self.end_time) {
+                e.add(
+                    &format!("output.snapshots[{k}]"),
+                    t,
+                    &format!("must lie within the run, 0 to {} s", self.end_time),
+                );
+            }
+        }
+        e.0
+    }
+
+    fn validate_phases(&self, e: &mut Errors) {
+        if self.phases.is_empty() {
+            e.add("phases", "[]", "a scene needs at least one phase");
+        }
+        if self.phases.len() > cushion_kernel::settings::MAX_PHASES {
+            e.add(
+                "phases",
+                self.phases.len(),
+                &format!(
+                    "at most {} phases are supported",
+                    cushion_kernel::settings::MAX_PHASES
+                ),
+            );
+        }
+        for (k, p) in self.phases.iter().enumerate() {
+            let f = |name: &str| format!("phases[{k}].{name}");
+            if self.phases[..k].iter().any(|q| q.name == p.name) {
+                e.add(&f("name"), &p.name, "another phase has this name");
+            }
+            e.positive(&f("density"), p.density);
+            if !(p.viscosity.is_finite() && p.viscosity >= 0.0) {
+                e.add(&f("viscosity"), p.viscosity, "must be ≥ 0 Pa·s");
+            }
+            if let Some(g) = p.gas {
+                if !(g.index >= 1.0 && g.index <= 1.67) {
+                    e.add(
+                        &f("gas.index"),
+                        g.index,
+                        "the polytropic index n must be in [1, 1.67] (1 isothermal, 1.4 adiabatic air)",
+                    );
+                }
+                e.positive(&f("gas.reference_pressure"), g.reference_pressure);
+            }
+        }
+        let gases = self.phases.iter().filter(|p| p.gas.is_some()).count();
+        match (self.phases.len() > 1, self.has(Effect::SecondPhase)) {
+            (true, false) => e.add(
+                "effects",
+                self.effect_list(),
+                &format!(
+                    "{} phases are listed but `second-phase` is off",
+                    self.phases.len()
+                ),
+            ),
+            (false, true) => e.add(
+                "effects",
+                self.effect_list(),
+                "`second-phase` is on but only one phase is listed",
+            ),
+            _ => {}
+        }
+        match (gases > 0, self.has(Effect::Compressibility)) {
+            (true, false) => e.add(
+                "effects",
+                self.effect_list(),
+                "a gas phase is listed but `compressibility` is off",
+            ),
+            (false, true) => e.add(
+                "effects",
+                self.effect_list(),
+                "`compressibility` is on but no phase has a `gas` table",
+            ),
+            _ => {}
+        }
+        if self.has(Effect::Viscosity) && self.phases.iter().all(|p| p.viscosity == 0.0) {
+            e.add(
+                "effects",
+                self.effect_list(),
+                "`viscosity` is on but every phase has viscosity 0",
+            );
+        }
+    }
+
+    fn validate_walls(&self, e: &mut Errors, d: usize) {
+        let w = &self.walls;
+        if d == 1 {
+            for (name, n) in [
+                ("walls.boxes", w.boxes.len()),
+                ("walls.polylines", w.polylines.len()),
+            ] {
+                if n > 0 {
+                    e.add(name, n, "1D scenes have wall `points` only");
+                }
+            }
+            if w.points.is_empty() {
+                e.add("walls.points", "[]", "a 1D tube needs its end walls");
+            }
+            for (k, p) in w.points.iter().enumerate() {
+                e.finite(&format!("walls.points[{k}].x"), p.x);
+            }
+        } else {
+            if !w.points.is_empty() {
+                e.add(
+                    "walls.points",
+                    w.points.len(),
+                    "2D scenes have boxes and polylines",
+                );
+            }
+            if w.boxes.is_empty() && w.polylines.is_empty() {
+                e.add("walls", "{}", "a 2D scene needs walls (boxes or polylines)");
+            }
+            for (k, b) in w.boxes.iter().enumerate() {
+                let ok_min = e.vector(&format!("walls.boxes[{k}].min"), &b.min, 2);
+                let ok_max = e.vector(&format!("walls.boxes[{k}].max"), &b.max, 2);
+                if ok_min && ok_max && (b.max[0] <= b.min[0] || b.max[1] <= b.min[1]) {
+                    e.add(
+                        &format!("walls.boxes[{k}].max"),
+                        fmt_vec(&b.max),
+                        &format!("must lie above and right of min {}", fmt_vec(&b.min)),
+                    );
+                }
+            }
+            for (k, l) in w.polylines.iter().enumerate() {
+                if l.points.len() < 2 {
+                    e.add(
+                        &format!("walls.polylines[{k}].points"),
+                        l.points.len(),
+                        "a polyline needs at least two points",
+                    );
+                }
+                for (j, p) in l.points.iter().enumerate() {
+                    e.vector(&format!("walls.polylines[{k}].points[{j}]"), p, 2);
+                }
+            }
+            if let Some(g) = w.guard
+                && !(g.is_finite() && g > 0.0 && g < 1.0)
+            {
+                e.add("walls.guard", g, "must be a gap in (0, 1) L0");
+            }
+        }
+        let walls = self.wall_count();
+        for (k, m) in w.motions.iter().enumerate() {
+            let f = |name: &str| format!("walls.motions[{k}].{name}");
+            if m.wall >= walls {
+                e.add(
+                    &f("wall"),
+                    m.wall,
+                    &format!("the scene has {walls} walls (numbered from 0)"),
+                );
+            }
+            if w.motions[..k].iter().any(|o| o.wall == m.wall) {
+                e.add(&f("wall"), m.wall, "this wall already has a motion");
+            }
+            if d == 2 {
+                match &m.direction {
+                    None => e.add(
+                        &f("direction"),
+                        "(missing)",
+                        "a 2D wall motion needs a direction",
+                    ),
+                    Some(v) => {
+                        if e.vector(&f("direction"), v, 2) && v.iter().all(|c| *c == 0.0) {
+                            e.add(&f("direction"), fmt_vec(v), "must not be zero");
+                        }
+                    }
+                }
+            }
+            match m.law {
+                MotionLaw::Linear { velocity } => e.finite(&f("law.velocity"), velocity),
+                MotionLaw::Sinusoid { amplitude, omega } => {
+                    e.finite(&f("law.amplitude"), amplitude);
+                    e.finite(&f("law.omega"), omega);
+                }
+            }
+        }
+        match (!w.motions.is_empty(), self.has(Effect::MovingWalls)) {
+            (true, false) => e.add(
+                "effects",
+                self.effect_list(),
+                "walls.motions are given but `moving-walls` is off",
+            ),
+            (false, true) => e.add(
+                "effects",
+                self.effect_list(),
+                "`moving-walls` is on but no wall has a motion",
+            ),
+            _ => {}
+        }
+    }
+
+    /// The number of walls (2D segments or 1D points), in the numbering of [`Walls`].
+    pub fn wall_count(&self) -> usize {
+        let w = &self.walls;
+        let boxes: usize = w.boxes.iter().map(|b| if b.open_top { 3 } else { 4 }).sum();
+        let lines: usize = w
+            .polylines
+            .iter()
+            .map(|l| {
+                if l.closed {
+                    l.points.len()
+                } else {
+                    l.points.len().saturating_sub(1)
+                }
+            })
+            .sum();
+        boxes + lines + w.points.len()
+    }
+
+    fn validate_fluid(&self, e: &mut Errors, d: usize) {
+        if self.fluid.is_empty() {
+            e.add("fluid", "[]", "a scene needs at least one fluid region");
+        }
+        let bounds = self.wall_bounds();
+        let mut good = Vec::new();
+        for (k, r) in self.fluid.iter().enumerate() {
+            let f = |name: &str| format!("fluid[{k}].{name}");
+            if self.phase_index(&r.phase).is_none() {
+                e.add(
+                    &f("phase"),
+                    &r.phase,
+                    &format!("no phase has this name ({})", self.phase_names()),
+                );
+            }
+            let ok = e.vector(&f("min"), &r.min, d) & e.vector(&f("max"), &r.max, d);
+            if let Some(v) = &r.velocity {
+                e.vector(&f("velocity"), v, d);
+            }
+            if let Some(g) = &r.velocity_gradient {
+                if g.len() != d {
+                    e.add(
+                        &f("velocity_gradient"),
+                        g.len(),
+                        &format!("needs {d} rows (the scene is {d}D)"),
+                    );
+                }
+                for (j, row) in g.iter().enumerate() {
+                    e.vector(&format!("fluid[{k}].velocity_gradient[{j}]"), row, d);
+                }
+            }
+            if !ok {
+                continue;
+            }
+            if (0..d).any(|a| r.max[a] <= r.min[a]) {
+                e.add(
+                    &f("max"),
+                    fmt_vec(&r.max),
+                    &format!("must exceed min {} on every axis", fmt_vec(&r.min)),
+                );
+                continue;
+            }
+            if self.spacing > 0.0
+                && (0..d).any(|a| ((r.max[a] - r.min[a]) / self.spacing).round() < 1.0)
+            {
+                e.add(
+                    &f("max"),
+                    fmt_vec(&r.max),
+                    &format!(
+                        "the region is thinner than one spacing L0 = {} m: it holds no particle",
+                        self.spacing
+                    ),
+                );
+                continue;
+            }
+            if let Some((lo, hi)) = &bounds {
+                let tol = 1e-9;
+                if (0..d).any(|a| r.min[a] < lo[a] - tol || r.max[a] > hi[a] + tol) {
+                    e.add(
+                        &f("min"),
+                        format!("{} to {}", fmt_vec(&r.min), fmt_vec(&r.max)),
+                        &format!(
+                            "the region leaves the walls' extent {} to {}",
+                            fmt_vec(lo),
+                            fmt_vec(hi)
+                        ),
+                    );
+                }
+            }
+            for &j in &good {
+                let o: &FluidRegion = &self.fluid[j];
+                if (0..d).all(|a| r.min[a] < o.max[a] - 1e-12 && o.min[a] < r.max[a] - 1e-12) {
+                    e.add(
+                        &format!("fluid[{k}]"),
+                        format!("{} to {}", fmt_vec(&r.min), fmt_vec(&r.max)),
+                        &format!(
+                            "overlaps fluid[{j}] ({} to {})",
+                            fmt_vec(&o.min),
+                            fmt_vec(&o.max)
+                        ),
+                    );
+                }
+            }
+            good.push(k);
+        }
+        if self.spacing > 0.0 && self.spacing.is_finite() {
+            let total: usize = self.region_counts().iter().sum();
+            if total > MAX_PARTICLES {
+                e.add(
+                    "spacing",
+                    self.spacing,
+                    &format!(
+                        "the fluid regions would hold {total} particles, more than the {MAX_PARTICLES} this host allows"
+                    ),
+                );
+            }
+        }
+    }
+
+    fn validate_probes(&self, e: &mut Errors, d: usize) {
+        let bounds = self.wall_bounds();
+        let inside = |p: &[f64]| match &bounds {
+            Some((lo, hi)) => (0..d).all(|a| p[a] >= lo[a] - 1e-9 && p[a] <= hi[a] + 1e-9),
+            None => true,
+        };
+        let extent = bounds
+            .as_ref()
+            .map(|(lo, hi)| format!("{} to {}", fmt_vec(lo), fmt_vec(hi)))
+            .unwrap_or_default();
+        let phase = |e: &mut Errors, f: String, name: &str| {
+            if self.phase_index(name).is_none() {
+                e.add(
+                    &f,
+                    name,
+                    &format!("no phase has this name ({})", self.phase_names()),
+                );
+            }
+        };
+        for (k, p) in self.probes.iter().enumerate() {
+            let f = |name: &str| format!("probes[{k}].{name}");
+            if p.name().is_empty() || p.name().contains([',', '"', '\n']) {
+                e.add(
+                    &f("name"),
+                    p.name(),
+                    "must be non-empty, without commas, quotes or newlines",
+                );
+            }
+            if self.probes[..k].iter().any(|q| q.name() == p.name()) || p.name() == "t" {
+                e.add(&f("name"), p.name(), "another column has this name");
+            }
+            match p {
+                Probe::Pressure { point, radius, .. } => {
+                    if e.vector(&f("point"), point, d) && !inside(point) {
+                        e.add(
+                            &f("point"),
+                            fmt_vec(point),
+                            &format!("lies outside the walls' extent {extent}"),
+                        );
+                    }
+                    if let Some(r) = radius {
+                        e.positive(&f("radius"), *r);
+                    }
+                }
+                Probe::PocketPressure {
+                    phase: ph,
+                    min,
+                    max,
+                    ..
+                } => {
+                    phase(e, f("phase"), ph);
+                    let ok = e.vector(&f("min"), min, d) & e.vector(&f("max"), max, d);
+                    if ok && (0..d).any(|a| max[a] <= min[a]) {
+                        e.add(
+                            &f("max"),
+                            fmt_vec(max),
+                            &format!("must exceed min {}", fmt_vec(min)),
+                        );
+                    }
+                }
+                Probe::MeanPressure { phase: ph, .. } | Probe::Front { phase: ph, .. } => {
+                    phase(e, f("phase"), ph)
+                }
+                Probe::SurfaceElevation { phase: ph, x, .. } => {
+                    phase(e, f("phase"), ph);
+                    if d != 2 {
+                        e.add(&f("kind"), "surface-elevation", "needs a 2D scene");
+                    } else if !x.is_finite()
+                        || !inside(&[*x, bounds.as_ref().map_or(0.0, |b| b.0[1])])
+                    {
+                        e.add(
+                            &f("x"),
+                            x,
+                            &format!("lies outside the walls' extent {extent}"),
+                        );
+                    }
+                }
+            }
+        }
+    }
+
+    fn validate_numerics(&self, e: &mut Errors) {
+        let n = &self.numerics;
+        for (name, v) in [
+            ("numerics.alpha", n.alpha),
+            ("numerics.gas_alpha", n.gas_alpha),
+        ] {
+            if let Some(a) = v
+                && !(a.is_finite() && (0.0..=1.0).contains(&a))
+            {
+                e.add(name, a, "must be in [0, 1]");
+            }
+        }
+        if let Some(t) = n.pressure_theta
+            && !(t > 0.0 && t <= 1.0)
+        {
+            e.add("numerics.pressure_theta", t, "must be in (0, 1]");
+        }
+        if let Some(v) = n.max_speed {
+            e.positive("numerics.max_speed", v);
+        }
+        if let Some(m) = n.max_neighbours
+            && !(8..=512).contains(&m)
+        {
+            e.add("numerics.max_neighbours", m, "must be in 8..=512");
+        }
+    }
+
+    fn effect_list(&self) -> String {
+        format!(
+            "[{}]",
+            self.effects
+                .iter()
+                .map(|e| format!("\"{}\"", e.name()))
+                .collect::<Vec<_>>()
+                .join(", ")
+        )
+    }
+
+    fn phase_names(&self) -> String {
+        let names: Vec<&str> = self.phases.iter().map(|p| p.name.as_str()).collect();
+        format!("phases: {}", names.join(", "))
+    }
+}
+
+/// A vector as written in a scene.
+pub fn fmt_vec(v: &[f64]) -> String {
+    format!(
+        "[{}]",
+        v.iter()
+            .map(|x| x.to_string())
+            .collect::<Vec<_>>()
+            .join(", ")
+    )
+}
+
+#[derive(Default)]
+struct Errors(Vec<SceneError>);
+
+impl Errors {
+    fn add(&mut self, field: &str, value: impl fmt::Display, problem: &str) {
+        self.0.push(SceneError {
+            field: field.to_string(),
+            value: value.to_string(),
+            problem: problem.to_string(),
+        });
+    }
+
+    fn finite(&mut self, field: &str, v: f64) {
+        if !v.is_finite() {
+            self.add(field, v, "must be a finite number");
+        }
+    }
+
+    fn positive(&mut self, field: &str, v: f64) {
+        if !(v.is_finite() && v > 0.0) {
+            self.add(field, v, "must be a finite number > 0");
+        }
+    }
+
+    /// Whether `v` has `d` finite components (adds the error if not).
+    fn vector(&mut self, field: &str, v: &[f64], d: usize) -> bool {
+        if v.len() != d {
+            self.add(
+                field,
+                fmt_vec(v),
+                &format!("needs {d} components (the scene is {d}D)"),
+            );
+            false
+        } else if v.iter().any(|x| !x.is_finite()) {
+            self.add(field, fmt_vec(v), "every component must be finite");
+            false
+        } else {
+            true
+        }
+    }
+}
+
+fn syntax_error(e: &toml::de::Error, text: &str) -> SceneError {
+    // Where: the line number and the line itself (which names the key).
+    let value = e.span().map_or_else(String::new, |span| {
+        let start = span.start.min(text.len());
+        let line = text[..start].matches('\n').count() + 1;
+        let source = text.lines().nth(line - 1).unwrap_or("").trim();
+        format!("line {line}: `{source}`")
+    });
+    SceneError {
+        field: "(file)".into(),
+        value,
+        problem: e.message().trim().to_string(),
+    }
+}
+
+fn apply_override(table: &mut toml::Table, o: &str) -> Result<(), SceneError> {
+    let mut root = toml::Value::Table(std::mem::take(table));
+    let result = set_path(&mut root, o);
+    if let toml::Value::Table(t) = root {
+        *table = t;
+    }
+    result
+}
+
+fn set_path(root: &mut toml::Value, o: &str) -> Result<(), SceneError> {
+    let bad = |problem: &str| SceneError {
+        field: "--set".into(),
+        value: o.to_string(),
+        problem: problem.to_string(),
+    };
+    let (key, value) = o
+        .split_once('=')
+        .ok_or_else(|| bad("expected key=value, e.g. spacing=0.01"))?;
+    let value: toml::Value = format!("v = {value}")
+        .parse::<toml::Table>()
+        .ok()
+        .and_then(|mut t| t.remove("v"))
+        .unwrap_or_else(|| toml::Value::String(value.to_string()));
+    let parts: Vec<&str> = key.trim().split('.').collect();
+    if parts.iter().any(|p| p.is_empty()) {
+        return Err(bad("empty key"));
+    }
+    let mut at = root;
+    let mut value = Some(value);
+    for (k, part) in parts.iter().enumerate() {
+        let last = k + 1 == parts.len();
+        at = match at {
+            toml::Value::Table(t) => {
+                if last {
+                    t.insert(
+                        part.to_string(),
+                        value.take().unwrap_or(toml::Value::Boolean(false)),
+                    );
+                    return Ok(());
+                }
+                t.entry(part.to_string())
+                    .or_insert_with(|| toml::Value::Table(toml::Table::new()))
+            }
+            toml::Value::Array(a) => {
+                let i: usize = part
+                    .parse()
+                    .map_err(|_| bad(&format!("`{part}` must be an index into the array")))?;
+                let len = a.len();
+                let slot = a
+                    .get_mut(i)
+                    .ok_or_else(|| bad(&format!("index {i} is past the array's {len} items")))?;
+                if last {
+                    *slot = value.take().unwrap_or(toml::Value::Boolean(false));
+                    return Ok(());
+                }
+                slot
+            }
+            _ => {
+                return Err(bad(&format!(
+                    "`{part}` is inside a value that is not a table"
+                )));
+            }
+        };
+    }
+    Err(bad("empty key"))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn built_in_scenes_round_trip_and_validate() {
+        for (name, text) in crate::builtin::SCENES {
+            let a = Scene::parse(text).unwrap_or_else(|e| panic!("{name}: {e}"));
+            assert_eq!(a.name, *name);
+            assert!(a.validate().is_empty(), "{name}: {:?}", a.validate());
+            let b = Scene::parse(&a.to_toml()).unwrap_or_else(|e| panic!("{name}: {e}"));
+            assert_eq!(a, b, "{name} survives parse → serialise → parse");
+        }
+    }
+
+    #[test]
+    fn overrides_reach_nested_fields_and_array_items() {
+        let text = crate::builtin::get("dam-break-1p").expect("built-in");
+        let s = Scene::parse_with(
+            text,
+            &[
+                "spacing=0.04".into(),
+                "time_step.max_dt=5e-4".into(),
+                "probes.0.point=[3.22, 0.2]".into(),
+                "name=coarse".into(),
+            ],
+        )
+        .expect("parses");
+        assert_eq!(s.spacing, 0.04);
+        assert_eq!(s.name, "coarse");
+        assert!(matches!(s.time_step, TimeStepRule::Courant { max_dt, .. } if max_dt == 5e-4));
+        assert!(matches!(&s.probes[0], Probe::Pressure { point, .. } if point == &[3.22, 0.2]));
+        let e = Scene::parse_with(text, &["spacing".into()]).expect_err("no value");
+        assert_eq!(e.field, "--set");
+    }
+
+    #[test]
+    fn every_problem_is_reported_at_once() {
+        let text = crate::builtin::get("two-layer-box").expect("built-in");
+        let s = Scene::parse_with(
+            text,
+            &[
+                "spacing=nan".into(),
+                "phases.0.density=0".into(),
+                "fluid.0.phase=\"oil\"".into(),
+            ],
+        )
+        .expect("parses");
+        let fields: Vec<String> = s.validate().into_iter().map(|e| e.field).collect();
+        for f in ["spacing", "phases[0].density", "fluid[0].phase"] {
+            assert!(fields.iter().any(|x| x == f), "{f} in {fields:?}");
+        }
+    }
+}

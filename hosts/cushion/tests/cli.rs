@@ -1,0 +1,344 @@
+//! The `cushion` program end to end: built-in scenes check, short runs write every output with
+//! the right columns, bad scenes are explained with exit code 2, a failing run exits 1 and keeps
+//! its outputs, Ctrl-C stops cleanly.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn cushion(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_cushion"))
+        .args(args)
+        .output()
+        .expect("cushion runs")
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let d = Path::new(env!("CARGO_TARGET_TMPDIR")).join(name);
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).expect("scratch folder");
+    d
+}
+
+fn text(o: &Output) -> String {
+    format!(
+        "{}{}",
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr)
+    )
+}
+
+const NAMES: [&str; 8] = [
+    "dam-break-2p",
+    "dam-break-1p",
+    "hydrostatic",
+    "two-layer-box",
+    "air-tube",
+    "injection-1d",
+    "injection-2d",
+    "water-column",
+];
+
+#[test]
+fn no_argument_prints_help() {
+    let o = cushion(&[]);
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    assert!(text(&o).contains("Usage"), "{}", text(&o));
+}
+
+#[test]
+fn every_built_in_scene_is_listed_and_passes_check() {
+    let list = text(&cushion(&["scenes"]));
+    for name in NAMES {
+        assert!(list.contains(name), "{name} missing from `cushion scenes`");
+        let o = cushion(&["check", name]);
+        assert!(o.status.success(), "{name}: {}", text(&o));
+        assert!(text(&o).contains("OK"), "{}", text(&o));
+    }
+}
+
+fn summary(dir: &Path) -> serde_json::Value {
+    let s = std::fs::read_to_string(dir.join("summary.json")).expect("summary.json");
+    serde_json::from_str(&s).expect("summary.json is JSON")
+}
+
+/// Check the probe CSV: header `t` then the named columns, one row per step, all numbers.
+fn check_probes(dir: &Path, columns: &[&str], steps: u64) {
+    let csv = std::fs::read_to_string(dir.join("probes.csv")).expect("probes.csv");
+    let mut lines = csv.lines();
+    let header: Vec<&str> = lines.next().expect("header").split(',').collect();
+    assert_eq!(header[0], "t");
+    assert_eq!(&header[1..], columns);
+    let rows: Vec<&str> = lines.collect();
+    assert_eq!(rows.len() as u64, steps, "one row per step");
+    for r in &rows {
+        let v: Vec<f64> = r.split(',').map(|x| x.parse().expect("a number")).collect();
+        assert_eq!(v.len(), columns.len() + 1);
+    }
+}
+
+/// Every frame the `.pvd` lists exists and holds every particle and field.
+fn check_frames(dir: &Path, particles: u64) -> usize {
+    let pvd = std::fs::read_to_string(dir.join("frames.pvd")).expect("frames.pvd");
+    let files: Vec<&str> = pvd
+        .split("file=\"")
+        .skip(1)
+        .map(|s| s.split('"').next().expect("file name"))
+        .collect();
+    assert!(!files.is_empty());
+    for f in &files {
+        let vtp = std::fs::read_to_string(dir.join(f)).expect("frame file");
+        assert!(
+            vtp.contains(&format!("NumberOfPoints=\"{particles}\"")),
+            "{f}"
+        );
+        for name in ["pressure", "velocity", "phase", "free_surface"] {
+            assert!(vtp.contains(&format!("Name=\"{name}\"")), "{f}: {name}");
+        }
+        assert!(vtp.trim_end().ends_with("</VTKFile>"), "{f} is complete");
+    }
+    files.len()
+}
+
+#[test]
+fn short_2d_run_writes_every_output() {
+    let dir = scratch("run_two_layer");
+    let o = cushion(&[
+        "run",
+        "two-layer-box",
+        "--out",
+        dir.to_str().expect("path"),
+        "--set",
+        "end_time=0.05",
+        "--set",
+        "output.frame_every=0.01",
+        "--set",
+        "output.snapshots=[0.05]",
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    let s = summary(&dir);
+    assert_eq!(s["status"], "completed");
+    assert_eq!(s["particles"]["water"], 300);
+    assert_eq!(s["particles"]["air"], 300);
+    let steps = s["steps"].as_u64().expect("steps");
+    assert!(steps >= 50);
+    assert!(s["stages"].as_array().expect("stages").len() >= 8);
+    assert!(s["ms_per_step"].as_f64().expect("ms") > 0.0);
+    check_probes(&dir, &["bottom (Pa)", "air mean (Pa)"], steps);
+    let frames = check_frames(&dir, 600);
+    assert_eq!(frames as u64, s["frames"].as_u64().expect("frames"));
+    assert!(frames >= 6, "frames at 0, 0.01, …, 0.05 s");
+    for png in ["probes_pressure.png", "snapshot_t0.050s.png"] {
+        let b = std::fs::read(dir.join(png)).expect(png);
+        assert_eq!(&b[1..4], b"PNG", "{png}");
+    }
+    // The bottom probe reads the hydrostatic pressure of 0.15 m of water.
+    let last = s["probes_last"]["bottom"].as_f64().expect("bottom");
+    assert!((last / (1000.0 * 9.81 * 0.15) - 1.0).abs() < 0.05, "{last}");
+    // No partial files are left behind.
+    let partial = std::fs::read_dir(&dir)
+        .expect("dir")
+        .filter_map(Result::ok)
+        .any(|e| e.file_name().to_string_lossy().contains(".partial"));
+    assert!(!partial);
+}
+
+#[test]
+fn short_1d_run_writes_every_output() {
+    let dir = scratch("run_air_tube");
+    let o = cushion(&[
+        "run",
+        "air-tube",
+        "--out",
+        dir.to_str().expect("path"),
+        "--set",
+        "end_time=0.005",
+        "--set",
+        "output.snapshots=[0.005]",
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    let s = summary(&dir);
+    assert_eq!(s["status"], "completed");
+    assert_eq!(s["steps"], 200);
+    check_probes(
+        &dir,
+        &["x = 5 m (Pa)", "x = 10 m (Pa)", "x = 20 m (Pa)"],
+        200,
+    );
+    check_frames(&dir, 1250);
+}
+
+#[test]
+fn show_draws_the_layout() {
+    let dir = scratch("show");
+    let o = cushion(&["show", "dam-break-2p", "--out", dir.to_str().expect("path")]);
+    assert!(o.status.success(), "{}", text(&o));
+    assert!(
+        text(&o).contains("2430 particles (water 450, air 1980)"),
+        "{}",
+        text(&o)
+    );
+    let b = std::fs::read(dir.join("layout.png")).expect("layout.png");
+    assert_eq!(&b[1..4], b"PNG");
+}
+
+/// A scene file with `edit` applied to the two-layer box.
+fn bad_scene(dir: &Path, name: &str, edit: impl Fn(String) -> String) -> PathBuf {
+    let base = include_str!("../scenes/two-layer-box.toml").to_string();
+    let edited = edit(base.clone());
+    assert_ne!(edited, base, "{name}: the edit applies");
+    let path = dir.join(format!("{name}.toml"));
+    std::fs::write(&path, edited).expect("write scene");
+    path
+}
+
+#[test]
+fn bad_scenes_are_explained_with_exit_code_2() {
+    let dir = scratch("bad");
+    let cases: Vec<(&str, PathBuf, &[&str])> = vec![
+        (
+            "unknown field",
+            bad_scene(&dir, "unknown", |s| {
+                s.replace("end_time = 1.0", "end_time = 1.0\nend_tim = 2.0")
+            }),
+            &["unknown field", "end_tim"],
+        ),
+        (
+            "negative L0",
+            bad_scene(&dir, "spacing", |s| {
+                s.replace("spacing = 0.01", "spacing = -0.01")
+            }),
+            &["spacing = -0.01", "> 0"],
+        ),
+        (
+            "overlapping regions",
+            bad_scene(&dir, "overlap", |s| {
+                s.replace("min = [0.0, 0.15]", "min = [0.0, 0.1]")
+            }),
+            &["fluid[1]", "overlaps fluid[0]"],
+        ),
+        (
+            "probe outside",
+            bad_scene(&dir, "probe", |s| {
+                s.replace("point = [0.1, 0.0]", "point = [0.5, 0.0]")
+            }),
+            &["probes[0].point = [0.5, 0]", "outside"],
+        ),
+        (
+            "n ≤ 0",
+            bad_scene(&dir, "index", |s| {
+                s.replace("gas = { index = 1.4 }", "gas = { index = -1.0 }")
+            }),
+            &["phases[1].gas.index = -1", "polytropic index"],
+        ),
+        (
+            "end before start",
+            bad_scene(&dir, "end", |s| {
+                s.replace("end_time = 1.0", "end_time = -0.5")
+            }),
+            &["end_time = -0.5", "after the start"],
+        ),
+        (
+            "wrong type",
+            bad_scene(&dir, "type", |s| {
+                s.replace("spacing = 0.01", "spacing = \"fine\"")
+            }),
+            &["invalid type", "spacing"],
+        ),
+        (
+            "effect missing",
+            bad_scene(&dir, "effects", |s| s.replace(", \"compressibility\"", "")),
+            &["effects", "compressibility"],
+        ),
+        (
+            "malformed TOML",
+            bad_scene(&dir, "syntax", |s| s.replace("[walls]", "[walls")),
+            &["(file)"],
+        ),
+    ];
+    for (what, path, needles) in cases {
+        let o = cushion(&["check", path.to_str().expect("path")]);
+        let t = text(&o);
+        assert_eq!(o.status.code(), Some(2), "{what}: {t}");
+        for n in needles {
+            assert!(t.contains(n), "{what}: `{n}` not in: {t}");
+        }
+        // `run` refuses the same scene before writing anything.
+        let out = dir.join(format!(
+            "out_{}",
+            path.file_stem().unwrap().to_string_lossy()
+        ));
+        let o = cushion(&[
+            "run",
+            path.to_str().expect("path"),
+            "--out",
+            out.to_str().expect("p"),
+        ]);
+        assert_eq!(o.status.code(), Some(2), "{what}: {}", text(&o));
+        assert!(!out.exists(), "{what}: nothing written");
+    }
+    let o = cushion(&["check", "no-such-scene"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(text(&o).contains("dam-break-1p"), "lists the built-ins");
+    let o = cushion(&["check", "two-layer-box", "--set", "walls.boxes.3.min=[0,0]"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(text(&o).contains("past the array"), "{}", text(&o));
+}
+
+#[test]
+fn a_failing_run_exits_1_and_keeps_its_outputs() {
+    let dir = scratch("fail");
+    // A blow-up guard far below the injection speed: the first step fails.
+    let o = cushion(&[
+        "run",
+        "injection-1d",
+        "--out",
+        dir.to_str().expect("path"),
+        "--set",
+        "numerics.max_speed=0.01",
+    ]);
+    assert_eq!(o.status.code(), Some(1), "{}", text(&o));
+    assert!(text(&o).contains("above max_speed"), "{}", text(&o));
+    let s = summary(&dir);
+    assert_eq!(s["status"], "failed");
+    assert!(s["error"].as_str().expect("error").contains("max_speed"));
+    let pvd = std::fs::read_to_string(dir.join("frames.pvd")).expect("pvd");
+    assert!(pvd.contains("_failed.vtp"), "{pvd}");
+    check_frames(&dir, 120);
+}
+
+#[test]
+fn ctrl_c_stops_cleanly_and_keeps_outputs() {
+    let dir = scratch("interrupt");
+    let child = Command::new(env!("CARGO_BIN_EXE_cushion"))
+        .args([
+            "run",
+            "dam-break-1p",
+            "--out",
+            dir.to_str().expect("path"),
+            "--set",
+            "output.snapshots=[]",
+        ])
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .expect("spawn");
+    // Wait until the run is stepping (its first frame is written), then interrupt it.
+    let t0 = std::time::Instant::now();
+    while !dir.join("frames.pvd").exists() && t0.elapsed().as_secs() < 60 {
+        std::thread::sleep(std::time::Duration::from_millis(50));
+    }
+    std::thread::sleep(std::time::Duration::from_millis(500));
+    let killed = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .expect("kill");
+    assert!(killed.success());
+    let o = child.wait_with_output().expect("wait");
+    assert_eq!(o.status.code(), Some(130), "{}", text(&o));
+    let s = summary(&dir);
+    assert_eq!(s["status"], "interrupted");
+    let steps = s["steps"].as_u64().expect("steps");
+    assert!(steps > 0 && s["simulated_time_s"].as_f64().expect("t") < 2.5);
+    check_probes(&dir, &["P1 (Pa)", "front (m)"], steps);
+    check_frames(&dir, 1800);
+}
