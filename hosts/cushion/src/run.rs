@@ -18,7 +18,7 @@ use crate::build::{self, Setup};
 use crate::output;
 use crate::plot;
 use crate::probes::{self, Resolved};
-use crate::scene::{Scene, SolverKind};
+use crate::scene::{Check, Scene, SolverKind, Statistic};
 use crate::vtk;
 use crate::{Failure, STOP};
 
@@ -175,6 +175,49 @@ struct Summary<'a> {
     probes_last: BTreeMap<String, f64>,
     frames: usize,
     outputs: Vec<String>,
+    validation: Vec<CheckResult>,
+}
+
+#[derive(Serialize)]
+struct CheckResult {
+    metric: String,
+    probe: String,
+    value: Option<f64>,
+    reference: f64,
+    relative_error: Option<f64>,
+    source: String,
+}
+
+/// A probe statistic over the recorded history; `None` if the run did not reach it.
+fn statistic(table: &ProbeTable, column: usize, c: &Check) -> Option<f64> {
+    let rows = &table.rows;
+    match c.statistic {
+        Statistic::At => {
+            let time = c.time?;
+            let k = rows.iter().position(|(t, _)| *t >= time - 1e-12)?;
+            if k == 0 {
+                return Some(rows[0].1[column]);
+            }
+            let ((t0, a), (t1, b)) = (&rows[k - 1], &rows[k]);
+            let f = (time - t0) / (t1 - t0);
+            Some(a[column] + f * (b[column] - a[column]))
+        }
+        Statistic::Max | Statistic::Min => {
+            let (from, to) = (c.from?, c.to?);
+            if rows.last().is_none_or(|(t, _)| *t < to - 1e-9) {
+                return None;
+            }
+            let window = rows
+                .iter()
+                .filter(|(t, _)| *t >= from && *t <= to)
+                .map(|(_, v)| v[column]);
+            if c.statistic == Statistic::Max {
+                window.reduce(f64::max)
+            } else {
+                window.reduce(f64::min)
+            }
+        }
+    }
 }
 
 #[derive(Default)]
@@ -546,6 +589,22 @@ fn drive<const D: usize, S: LinearSolver, B: Boundary<D>>(
             .collect(),
         frames: writer.frames.len(),
         outputs: writer.outputs.clone(),
+        validation: scene
+            .validation
+            .iter()
+            .map(|c| {
+                let column = table.names.iter().position(|n| *n == c.probe);
+                let value = column.and_then(|k| statistic(&table, k, c));
+                CheckResult {
+                    metric: c.metric.clone(),
+                    probe: c.probe.clone(),
+                    value,
+                    reference: c.reference,
+                    relative_error: value.map(|v| v / c.reference - 1.0),
+                    source: c.source.clone(),
+                }
+            })
+            .collect(),
     };
     let json = serde_json::to_string_pretty(&summary)
         .map_err(|e| Failure::run(format!("cannot encode the summary: {e}")))?;
@@ -593,6 +652,22 @@ fn print_summary(s: &Summary<'_>, out: &Path) {
     );
     for (k, v) in &s.probes_last {
         println!("probe {k} at the end: {v:.6e}");
+    }
+    for c in &s.validation {
+        match (c.value, c.relative_error) {
+            (Some(v), Some(e)) => println!(
+                "validation: {}: {v:.6e} vs {:.6e} ({:+.3} %){}",
+                c.metric,
+                c.reference,
+                100.0 * e,
+                if c.source.is_empty() {
+                    String::new()
+                } else {
+                    format!(", reference: {}", c.source)
+                }
+            ),
+            _ => println!("validation: {}: not reached by the run", c.metric),
+        }
     }
     println!(
         "outputs in {}: {} (ParaView: open frames.pvd)",

@@ -54,6 +54,49 @@ pub struct Scene {
     /// What to write, and how often.
     #[serde(default)]
     pub output: Output,
+    /// Reference values (analytic or published) the run's probes are compared with; the
+    /// summary reports each value, reference and error.
+    #[serde(default)]
+    pub validation: Vec<Check>,
+}
+
+/// One validation metric: a probe statistic against a reference value.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Check {
+    /// What is compared (free text, e.g. "mean air pressure at 3 s").
+    pub metric: String,
+    /// The probe's name.
+    pub probe: String,
+    /// `at` (the value at `time`, interpolated between steps), `max` or `min` (over the window
+    /// `from` to `to`).
+    pub statistic: Statistic,
+    /// For `at`: the time (s).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub time: Option<f64>,
+    /// For `max`/`min`: the window start (s).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub from: Option<f64>,
+    /// For `max`/`min`: the window end (s).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub to: Option<f64>,
+    /// The reference value, in the probe's unit.
+    pub reference: f64,
+    /// Where the reference comes from (e.g. "Eq. 26 and Eq. 18").
+    #[serde(default)]
+    pub source: String,
+}
+
+/// A statistic of a probe's history.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Statistic {
+    /// The value at a time.
+    At,
+    /// The largest value over a window.
+    Max,
+    /// The smallest value over a window.
+    Min,
 }
 
 /// An effect a scene may switch on.
@@ -623,6 +666,39 @@ impl Scene {
             e.add("solver.max_iterations", 0, "must be at least 1");
         }
         self.validate_numerics(&mut e);
+        for (k, c) in self.validation.iter().enumerate() {
+            let f = |name: &str| format!("validation[{k}].{name}");
+            if !self.probes.iter().any(|p| p.name() == c.probe) {
+                e.add(&f("probe"), &c.probe, "no probe has this name");
+            }
+            e.finite(&f("reference"), c.reference);
+            // Beyond the end time is allowed (a shortened run reports it as not reached).
+            let within = |t: f64| t.is_finite() && t >= 0.0;
+            match (c.statistic, c.time, c.from, c.to) {
+                (Statistic::At, Some(t), None, None) => {
+                    if !within(t) {
+                        e.add(&f("time"), t, "must be a finite time ≥ 0 s");
+                    }
+                }
+                (Statistic::Max | Statistic::Min, None, Some(a), Some(b)) => {
+                    if !(within(a) && within(b) && a < b) {
+                        e.add(
+                            &f("from"),
+                            format!("{a} to {b}"),
+                            "must be a window of finite times ≥ 0 s, from < to",
+                        );
+                    }
+                }
+                (Statistic::At, ..) => {
+                    e.add(&f("statistic"), "at", "needs `time` (and no `from`/`to`)")
+                }
+                _ => e.add(
+                    &f("statistic"),
+                    "max/min",
+                    "needs `from` and `to` (and no `time`)",
+                ),
+            }
+        }
         if let Some(f) = self.output.frame_every
             && !(f.is_finite() && f >= 0.0)
         {
@@ -633,11 +709,12 @@ impl Scene {
             );
         }
         for (k, &t) in self.output.snapshots.iter().enumerate() {
-            if !(t >= 0.0 && t <= self.end_time) {
+            // Beyond the end time is allowed: a shortened run does not take it.
+            if !(t.is_finite() && t >= 0.0) {
                 e.add(
                     &format!("output.snapshots[{k}]"),
                     t,
-                    &format!("must lie within the run, 0 to {} s", self.end_time),
+                    "must be a finite time ≥ 0 s",
                 );
             }
         }

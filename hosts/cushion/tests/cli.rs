@@ -342,3 +342,36 @@ fn ctrl_c_stops_cleanly_and_keeps_outputs() {
     check_probes(&dir, &["P1 (Pa)", "front (m)"], steps);
     check_frames(&dir, 1800);
 }
+
+#[test]
+fn validation_metrics_reach_the_summary() {
+    let dir = scratch("validation");
+    let o = cushion(&["run", "injection-1d", "--out", dir.to_str().expect("path")]);
+    assert!(o.status.success(), "{}", text(&o));
+    let s = summary(&dir);
+    let checks = s["validation"].as_array().expect("validation");
+    assert_eq!(checks.len(), 4);
+    for c in &checks[..3] {
+        // The water-injection tolerance of the two-phase issue: mean air pressure within 1 %.
+        let e = c["relative_error"].as_f64().expect("reached");
+        println!("{}: {:+.3} %", c["metric"], 100.0 * e);
+        assert!(e.abs() <= 0.01, "{c}");
+        assert!(c["value"].as_f64().is_some() && c["reference"].as_f64().is_some());
+    }
+    // A metric the run does not reach is null, not a made-up number.
+    let dir = scratch("validation_short");
+    let o = cushion(&[
+        "run",
+        "injection-1d",
+        "--out",
+        dir.to_str().expect("path"),
+        "--set",
+        "end_time=0.5",
+        "--set",
+        "output.snapshots=[]",
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    let s = summary(&dir);
+    assert!(s["validation"][2]["value"].is_null());
+    assert!(text(&o).contains("not reached"));
+}
