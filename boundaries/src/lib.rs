@@ -40,7 +40,12 @@
 #![deny(missing_docs)]
 #![warn(clippy::std_instead_of_core, clippy::alloc_instead_of_core)]
 
+#[cfg(test)]
+extern crate std;
+
 mod arc;
+mod frame;
+mod motion;
 mod points;
 mod walls;
 
@@ -49,5 +54,7 @@ pub use cushion_kernel::boundary::{
     BeginContext, Boundary, Capabilities, ConstrainContext, DensityKernel, GhostContext,
     ObserveContext, PluginError, StepTime, SurfaceContext, WallDensityContext,
 };
-pub use points::{MAX_POINTS, MirrorPoints, WallDensity, WallMotion};
+pub use frame::TankFrame;
+pub use motion::{Knot, WallMotion, natural_spline};
+pub use points::{MAX_POINTS, MirrorPoints, WallDensity};
 pub use walls::{MAX_WALLS, MirrorWalls, Slip};

@@ -3,47 +3,10 @@
 use cushion_kernel::particles::Ghost;
 use cushion_kernel::{Matrix, Vector};
 
-use crate::{Boundary, Capabilities, GhostContext, PluginError, WallDensityContext};
+use crate::{Boundary, Capabilities, GhostContext, PluginError, WallDensityContext, WallMotion};
 
 /// Most walls one [`MirrorPoints`] holds.
 pub const MAX_POINTS: usize = 8;
-
-/// How a wall moves: its displacement from its rest position as a function of time.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub enum WallMotion {
-    /// At rest.
-    Fixed,
-    /// `x(t) = velocity · t` (m): a wall moving at constant speed (m/s).
-    Linear {
-        /// Velocity (m/s).
-        velocity: f64,
-    },
-    /// `x(t) = amplitude · sin(ω t)` (m), the paper's piston (§4.2).
-    Sinusoid {
-        /// Amplitude s (m).
-        amplitude: f64,
-        /// Angular frequency ω (rad/s).
-        omega: f64,
-    },
-}
-
-impl WallMotion {
-    /// Displacement (m), velocity (m/s) and acceleration (m/s²) at time `t` (s).
-    pub fn kinematics(&self, t: f64) -> (f64, f64, f64) {
-        match *self {
-            WallMotion::Fixed => (0.0, 0.0, 0.0),
-            WallMotion::Linear { velocity } => (velocity * t, velocity, 0.0),
-            WallMotion::Sinusoid { amplitude, omega } => {
-                let (s, c) = (libm::sin(omega * t), libm::cos(omega * t));
-                (
-                    amplitude * s,
-                    amplitude * omega * c,
-                    -amplitude * omega * omega * s,
-                )
-            }
-        }
-    }
-}
 
 #[derive(Clone, Copy, Debug, PartialEq)]
 struct Point {

@@ -9,6 +9,7 @@
 pub mod laplacian;
 pub mod layers;
 pub mod probe;
+pub mod slosh;
 pub mod tank;
 pub mod tube;
 

@@ -1,0 +1,63 @@
+//! The shake-table tank in the lab and tank frames, compared at the right-wall probe:
+//! `cargo run --release -p cushion-cases --example shake_table_run -- [L0] [END_TIME]` (env
+//! `AMP`: the ramped amplitude in m, `RAMP`: the ramp in s).
+use cushion_cases::slosh::{self, ShakeSettings};
+
+fn main() {
+    let a: Vec<String> = std::env::args().collect();
+    let d = ShakeSettings::default();
+    let s = ShakeSettings {
+        spacing: a.get(1).map_or(d.spacing, |x| x.parse().expect("L0 in m")),
+        end_time: a
+            .get(2)
+            .map_or(d.end_time, |x| x.parse().expect("end time in s")),
+        motion: match std::env::var("AMP") {
+            Ok(v) => cushion_boundaries::WallMotion::RampedSinusoid {
+                amplitude: v.parse().expect("AMP in m"),
+                omega: 3.6807,
+                ramp: std::env::var("RAMP").map_or(2.0 * std::f64::consts::PI / 3.6807, |r| {
+                    r.parse().expect("RAMP in s")
+                }),
+            },
+            Err(_) => d.motion,
+        },
+        ..d
+    };
+    match slosh::compare_frames(&s) {
+        Ok(c) => {
+            for (name, r) in [("lab", &c.lab), ("tank", &c.tank)] {
+                println!(
+                    "{name} frame: {} particles, {} steps, {:.2} ms/step, escaped {}",
+                    r.particles,
+                    r.stats.steps,
+                    r.stats.ms_per_step(),
+                    r.escaped
+                );
+            }
+            println!(
+                "0.05 s means: peak {:.1} Pa, swing {:.1} Pa, largest difference {:.1} Pa = {:.2} % of the peak ({:.1} % of the swing); step by step: largest {:.1} Pa, RMS {:.1} Pa",
+                c.peak,
+                c.swing,
+                c.max_difference,
+                100.0 * c.max_difference / c.peak,
+                100.0 * c.max_difference / c.swing,
+                c.max_raw_difference,
+                c.rms_difference
+            );
+            let mut csv = String::from("t,lab,tank\n");
+            for (x, y) in c.lab.pressure.iter().zip(&c.tank.pressure) {
+                csv.push_str(&format!("{},{},{}\n", y.0, x.1, y.1));
+            }
+            std::fs::write("shake_table.csv", csv).expect("write shake_table.csv");
+        }
+        Err(e) => {
+            println!("failed: {e}");
+            for f in [slosh::Frame::Lab, slosh::Frame::Tank] {
+                match slosh::shake_table(&s, f) {
+                    Ok(r) => println!("{f:?}: ran, escaped {}", r.escaped),
+                    Err(e) => println!("{f:?}: {e}"),
+                }
+            }
+        }
+    }
+}
