@@ -384,6 +384,71 @@ impl<const D: usize, B: Boundary<D>> Boundary<D> for Option<B> {
     }
 }
 
+/// A fixed list of plugins of one type (four probes, two pistons), called in order; no
+/// allocation.
+impl<const D: usize, B: Boundary<D>, const N: usize> Boundary<D> for [B; N] {
+    fn capabilities(&self) -> Capabilities {
+        self.iter()
+            .fold(Capabilities::NONE, |c, b| c.union(b.capabilities()))
+    }
+    fn begin_step(&mut self, ctx: &BeginContext) -> Result<(), PluginError> {
+        for b in self.iter_mut() {
+            if b.capabilities().contains(Capabilities::BEGIN_STEP) {
+                b.begin_step(ctx)?;
+            }
+        }
+        Ok(())
+    }
+    fn body_acceleration(&mut self, ctx: &BeginContext) -> Vector<D> {
+        let mut a = Vector::<D>::zeros();
+        for b in self.iter_mut() {
+            if b.capabilities().contains(Capabilities::BODY_ACCELERATION) {
+                a += b.body_acceleration(ctx);
+            }
+        }
+        a
+    }
+    fn generate_ghosts(&mut self, ctx: &mut GhostContext<'_, '_, D>) -> Result<(), PluginError> {
+        for b in self.iter_mut() {
+            if b.capabilities().contains(Capabilities::GHOSTS) {
+                b.generate_ghosts(ctx)?;
+            }
+        }
+        Ok(())
+    }
+    fn classify_surface(&mut self, ctx: &mut SurfaceContext<'_, '_, D>) -> Result<(), PluginError> {
+        for b in self.iter_mut() {
+            if b.capabilities().contains(Capabilities::FREE_SURFACE) {
+                b.classify_surface(ctx)?;
+            }
+        }
+        Ok(())
+    }
+    fn constrain(&mut self, ctx: &mut ConstrainContext<'_, D>) -> Result<usize, PluginError> {
+        let mut n = 0;
+        for b in self.iter_mut() {
+            if b.capabilities().contains(Capabilities::CONSTRAIN) {
+                n += b.constrain(ctx)?;
+            }
+        }
+        Ok(n)
+    }
+    fn observe(&mut self, ctx: &ObserveContext<'_, '_, D>) -> Result<(), PluginError> {
+        for b in self.iter_mut() {
+            if b.capabilities().contains(Capabilities::OBSERVE) {
+                b.observe(ctx)?;
+            }
+        }
+        Ok(())
+    }
+    fn wall_number_density(&self, ctx: &WallDensityContext, position: &Vector<D>) -> f64 {
+        self.iter()
+            .filter(|b| b.capabilities().contains(Capabilities::WALL_DENSITY))
+            .map(|b| b.wall_number_density(ctx, position))
+            .sum()
+    }
+}
+
 macro_rules! tuple_boundary {
     ($($name:ident),+) => {
         #[allow(non_snake_case)]

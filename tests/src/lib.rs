@@ -6,6 +6,7 @@
 //! tolerances of the issues; the `cushion` host prints and plots them.
 #![deny(missing_docs)]
 
+pub mod container;
 pub mod laplacian;
 pub mod layers;
 pub mod probe;
