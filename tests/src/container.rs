@@ -57,7 +57,7 @@ pub fn outline() -> [Vector<2>; 8] {
 /// height) or the channel.
 pub fn inside(p: &Vector<2>) -> bool {
     let (x, y) = (p[0], p[1]);
-    if y < 0.0 || x < 0.0 || x > RIGHT_END {
+    if y < 0.0 || !(0.0..=RIGHT_END).contains(&x) {
         return false;
     }
     if x <= LEFT {
