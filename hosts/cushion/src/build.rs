@@ -1,7 +1,9 @@
 //! From a validated scene to the kernel's settings, particles and boundary plugins. The host
 //! holds no physics: everything here maps a scene field onto a kernel or plugin parameter.
 
-use cushion_boundaries::{ArcFreeSurface, MirrorPoints, MirrorWalls, Slip, WallMotion};
+use cushion_boundaries::{
+    ArcFreeSurface, Knot, MirrorPoints, MirrorWalls, Slip, TankFrame, WallMotion,
+};
 use cushion_kernel::particles::{NewParticle, PhaseId};
 use cushion_kernel::settings::{
     Effects, EosClosure, PhaseModel, PhaseProperties, PpeSource, StepSettings, TimeStep,
@@ -67,6 +69,7 @@ pub fn settings<const D: usize>(scene: &Scene) -> StepSettings<D> {
         (Effect::Shifting, Effects::SHIFTING),
         (Effect::Collision, Effects::COLLISION),
         (Effect::NoTension, Effects::NO_TENSION),
+        (Effect::FrameAcceleration, Effects::BODY_FORCE),
     ] {
         if scene.has(effect) {
             effects = effects | flag;
@@ -176,22 +179,93 @@ pub fn setup<const D: usize>(scene: &Scene) -> Setup<D> {
 
 /// The largest displacement of a motion law over `[0, end]` (m).
 fn law_reach(law: &MotionLaw, end: f64) -> f64 {
-    match *law {
+    match law {
         MotionLaw::Linear { velocity } => velocity.abs() * end,
-        MotionLaw::Sinusoid { amplitude, .. } => amplitude.abs(),
+        MotionLaw::Sinusoid { amplitude, .. } | MotionLaw::RampedSinusoid { amplitude, .. } => {
+            amplitude.abs()
+        }
+        MotionLaw::Samples { file } => samples(file).map_or(0.0, |k| {
+            k.iter().map(|k| k.displacement().abs()).fold(0.0, f64::max)
+        }),
     }
 }
 
-/// The kernel-side motion of a scene law.
+/// The kernel-side motion of a scene law (validated: a sample file that fails here was
+/// readable at validation and is reported as not moving).
 pub fn motion(law: &MotionLaw) -> WallMotion {
     match *law {
         MotionLaw::Linear { velocity } => WallMotion::Linear { velocity },
         MotionLaw::Sinusoid { amplitude, omega } => WallMotion::Sinusoid { amplitude, omega },
+        MotionLaw::RampedSinusoid {
+            amplitude,
+            omega,
+            ramp,
+        } => WallMotion::RampedSinusoid {
+            amplitude,
+            omega,
+            ramp,
+        },
+        MotionLaw::Samples { ref file } => {
+            samples(file).map_or(WallMotion::Fixed, WallMotion::Samples)
+        }
     }
 }
 
-/// The 2D plugins: mirror walls and, with the `free-surface` effect, the arc method.
-pub type Plugins2 = (MirrorWalls, Option<ArcFreeSurface>);
+/// Read a displacement time series (CSV: t in s, x in m; an optional header) and fit its
+/// spline. The knots live for the rest of the program (a motion law holds them by `'static`
+/// reference, as an embedded user's static array would).
+pub fn samples(file: &str) -> Result<&'static [Knot], String> {
+    let mut reader = csv::ReaderBuilder::new()
+        .has_headers(false)
+        .trim(csv::Trim::All)
+        .comment(Some(b'#'))
+        .from_path(file)
+        .map_err(|e| format!("cannot read the time series: {e}"))?;
+    let (mut t, mut x) = (Vec::new(), Vec::new());
+    for (k, record) in reader.records().enumerate() {
+        let r = record.map_err(|e| format!("line {}: {e}", k + 1))?;
+        let parse = |i: usize| r.get(i).and_then(|v| v.parse::<f64>().ok());
+        match (parse(0), parse(1)) {
+            (Some(a), Some(b)) => {
+                t.push(a);
+                x.push(b);
+            }
+            // A header line.
+            _ if k == 0 => {}
+            _ => {
+                return Err(format!(
+                    "line {}: expected two numbers, t (s) and x (m)",
+                    k + 1
+                ));
+            }
+        }
+    }
+    let mut knots = vec![Knot::EMPTY; t.len()];
+    cushion_boundaries::natural_spline(&t, &x, &mut knots).map_err(|e| {
+        format!(
+            "{}{}",
+            e.reason,
+            e.particle
+                .map_or(String::new(), |k| format!(" (sample {})", k + 1))
+        )
+    })?;
+    Ok(Box::leak(knots.into_boxed_slice()))
+}
+
+/// The 2D plugins: mirror walls, with the `free-surface` effect the arc method, with the
+/// `frame-acceleration` effect the tank frame.
+pub type Plugins2 = (MirrorWalls, Option<ArcFreeSurface>, Option<TankFrame<2>>);
+
+/// The 1D plugins: mirror points and, with `frame-acceleration`, the tank frame.
+pub type Plugins1 = (MirrorPoints, Option<TankFrame<1>>);
+
+/// The tank frame of a scene with the `frame-acceleration` effect.
+pub fn tank_frame<const D: usize>(scene: &Scene) -> Option<TankFrame<D>> {
+    let f = scene.frame.as_ref()?;
+    scene
+        .has(Effect::FrameAcceleration)
+        .then(|| TankFrame::new(vector::<D>(&f.direction), motion(&f.law)))
+}
 
 /// The 2D boundary plugins of `scene`.
 pub fn plugins_2d(scene: &Scene) -> Result<Plugins2, String> {
@@ -239,11 +313,11 @@ pub fn plugins_2d(scene: &Scene) -> Result<Plugins2, String> {
         walls = walls.with_guard(g);
     }
     let arc = scene.has(Effect::FreeSurface).then(ArcFreeSurface::default);
-    Ok((walls, arc))
+    Ok((walls, arc, tank_frame::<2>(scene)))
 }
 
-/// The 1D boundary plugin of `scene`: mirror points.
-pub fn plugins_1d(scene: &Scene) -> Result<MirrorPoints, String> {
+/// The 1D boundary plugins of `scene`.
+pub fn plugins_1d(scene: &Scene) -> Result<Plugins1, String> {
     let mut points = MirrorPoints::new();
     for (k, p) in scene.walls.points.iter().enumerate() {
         let side = match p.fluid {
@@ -260,5 +334,5 @@ pub fn plugins_1d(scene: &Scene) -> Result<MirrorPoints, String> {
             .add(p.x, side, law)
             .map_err(|e| format!("walls.points[{k}]: {e}"))?;
     }
-    Ok(points)
+    Ok((points, tank_frame::<1>(scene)))
 }

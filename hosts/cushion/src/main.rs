@@ -114,12 +114,18 @@ pub fn default_out(name: &str) -> PathBuf {
 /// Read, parse and validate a scene; every problem in one message.
 fn load(args: &SceneArgs) -> Result<(Scene, String), Failure> {
     let path = PathBuf::from(&args.scene);
-    let (text, origin) = if path.is_file() {
+    let (parsed, origin) = if path.is_file() {
         let text = std::fs::read_to_string(&path)
             .map_err(|e| Failure::input(format!("cannot read {}: {e}", path.display())))?;
-        (text, path.display().to_string())
-    } else if let Some(t) = builtin::get(&args.scene) {
-        (t.to_string(), format!("built-in {}", args.scene))
+        (
+            Scene::parse_with(&text, &args.set),
+            path.display().to_string(),
+        )
+    } else if let Some(b) = builtin::get(&args.scene) {
+        (
+            builtin::parse(b, &args.set),
+            format!("built-in {}", args.scene),
+        )
     } else {
         return Err(Failure::input(format!(
             "`{}` is neither a scene file nor a built-in scene ({})",
@@ -127,8 +133,10 @@ fn load(args: &SceneArgs) -> Result<(Scene, String), Failure> {
             builtin::names()
         )));
     };
-    let scene = Scene::parse_with(&text, &args.set)
-        .map_err(|e| Failure::input(format!("scene {origin}: {e}")))?;
+    let mut scene = parsed.map_err(|e| Failure::input(format!("scene {origin}: {e}")))?;
+    if path.is_file() {
+        scene.resolve_paths(path.parent().unwrap_or(std::path::Path::new(".")));
+    }
     let problems = scene.validate();
     if !problems.is_empty() {
         let lines: Vec<String> = problems.iter().map(|p| format!("  {p}")).collect();
@@ -163,14 +171,14 @@ fn execute(command: Command) -> Result<(), Failure> {
     match command {
         Command::LaplacianStudy(args) => study::run(&args),
         Command::Scenes => {
-            for (name, text) in builtin::SCENES {
-                let line = Scene::parse(text)
+            for b in builtin::SCENES {
+                let line = builtin::parse(b, &[])
                     .map(|s| s.description)
                     .unwrap_or_else(|e| format!("(does not parse: {e})"));
-                println!("{name:<14} {line}");
+                println!("{:<18} {line}", b.name);
             }
             println!(
-                "{:<14} the Laplacian accuracy study of §4.1 (a study, not a scene: `cushion laplacian-study`)",
+                "{:<18} the Laplacian accuracy study of §4.1 (a study, not a scene: `cushion laplacian-study`)",
                 "laplacian"
             );
             Ok(())

@@ -38,6 +38,10 @@ pub struct Scene {
     pub phases: Vec<Phase>,
     /// The solid walls.
     pub walls: Walls,
+    /// The tank frame of a shake table: the walls stay fixed and the table's acceleration acts
+    /// as a body force (needs the `frame-acceleration` effect).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub frame: Option<TableFrame>,
     /// Fluid regions, filled on the lattice `min + (k + ½) L0`.
     pub fluid: Vec<FluidRegion>,
     /// What to measure.
@@ -121,6 +125,8 @@ pub enum Effect {
     Collision,
     /// No tension in incompressible phases: negative gauge pressures are set to zero.
     NoTension,
+    /// The tank frame of a shake table (`[frame]`): body force `−ẍ_t(t)` on every particle.
+    FrameAcceleration,
 }
 
 impl Effect {
@@ -136,6 +142,7 @@ impl Effect {
             Effect::Shifting => "shifting",
             Effect::Collision => "collision",
             Effect::NoTension => "no-tension",
+            Effect::FrameAcceleration => "frame-acceleration",
         }
     }
 }
@@ -264,8 +271,18 @@ pub struct Motion {
     pub law: MotionLaw,
 }
 
-/// Displacement x(t) of a moving wall from its rest position (m).
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+/// The motion of the table under a tank solved in its own frame.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TableFrame {
+    /// Direction of the table motion (one component per dimension).
+    pub direction: Vec<f64>,
+    /// The table's displacement law.
+    pub law: MotionLaw,
+}
+
+/// Displacement x(t) of a moving wall (or table) from its rest position (m).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
 pub enum MotionLaw {
     /// `x = velocity · t`.
@@ -279,6 +296,23 @@ pub enum MotionLaw {
         amplitude: f64,
         /// Angular frequency ω (rad/s).
         omega: f64,
+    },
+    /// The paper's shake-table law `x = −A(t) sin ωt`, `A = amplitude · t / ramp` up to `ramp`,
+    /// then `amplitude`.
+    RampedSinusoid {
+        /// Final amplitude A₀ (m).
+        amplitude: f64,
+        /// Angular frequency ω (rad/s).
+        omega: f64,
+        /// Ramp duration t_r (s).
+        ramp: f64,
+    },
+    /// A displacement time series from a CSV file (columns t in s, x in m; a header line is
+    /// allowed), through a natural cubic spline for smooth velocity and acceleration. A relative
+    /// path is relative to the scene file's folder.
+    Samples {
+        /// The CSV file.
+        file: String,
     },
 }
 
@@ -558,6 +592,24 @@ impl Scene {
         toml::to_string(self).unwrap_or_default()
     }
 
+    /// Make the sample files' relative paths relative to `folder` (the scene file's).
+    pub fn resolve_paths(&mut self, folder: &std::path::Path) {
+        let fix = |law: &mut MotionLaw| {
+            if let MotionLaw::Samples { file } = law {
+                let p = std::path::Path::new(file.as_str());
+                if p.is_relative() {
+                    *file = folder.join(p).display().to_string();
+                }
+            }
+        };
+        for m in &mut self.walls.motions {
+            fix(&mut m.law);
+        }
+        if let Some(f) = &mut self.frame {
+            fix(&mut f.law);
+        }
+    }
+
     /// Whether `effect` is on.
     pub fn has(&self, effect: Effect) -> bool {
         self.effects.contains(&effect)
@@ -644,6 +696,7 @@ impl Scene {
         }
         self.validate_phases(&mut e);
         self.validate_walls(&mut e, d);
+        self.validate_frame(&mut e, d);
         self.validate_fluid(&mut e, d);
         self.validate_probes(&mut e, d);
         match self.time_step {
@@ -878,13 +931,7 @@ impl Scene {
                     }
                 }
             }
-            match m.law {
-                MotionLaw::Linear { velocity } => e.finite(&f("law.velocity"), velocity),
-                MotionLaw::Sinusoid { amplitude, omega } => {
-                    e.finite(&f("law.amplitude"), amplitude);
-                    e.finite(&f("law.omega"), omega);
-                }
-            }
+            validate_law(e, &f("law"), &m.law);
         }
         match (!w.motions.is_empty(), self.has(Effect::MovingWalls)) {
             (true, false) => e.add(
@@ -898,6 +945,34 @@ impl Scene {
                 "`moving-walls` is on but no wall has a motion",
             ),
             _ => {}
+        }
+    }
+
+    fn validate_frame(&self, e: &mut Errors, d: usize) {
+        match (&self.frame, self.has(Effect::FrameAcceleration)) {
+            (Some(fr), true) => {
+                if e.vector("frame.direction", &fr.direction, d)
+                    && fr.direction.iter().all(|c| *c == 0.0)
+                {
+                    e.add(
+                        "frame.direction",
+                        fmt_vec(&fr.direction),
+                        "must not be zero",
+                    );
+                }
+                validate_law(e, "frame.law", &fr.law);
+            }
+            (Some(_), false) => e.add(
+                "effects",
+                self.effect_list(),
+                "a [frame] is given but `frame-acceleration` is off",
+            ),
+            (None, true) => e.add(
+                "effects",
+                self.effect_list(),
+                "`frame-acceleration` is on but the scene has no [frame]",
+            ),
+            (None, false) => {}
         }
     }
 
@@ -1143,6 +1218,30 @@ impl Scene {
     }
 }
 
+fn validate_law(e: &mut Errors, field: &str, law: &MotionLaw) {
+    match law {
+        MotionLaw::Linear { velocity } => e.finite(&format!("{field}.velocity"), *velocity),
+        MotionLaw::Sinusoid { amplitude, omega } => {
+            e.finite(&format!("{field}.amplitude"), *amplitude);
+            e.finite(&format!("{field}.omega"), *omega);
+        }
+        MotionLaw::RampedSinusoid {
+            amplitude,
+            omega,
+            ramp,
+        } => {
+            e.finite(&format!("{field}.amplitude"), *amplitude);
+            e.finite(&format!("{field}.omega"), *omega);
+            e.positive(&format!("{field}.ramp"), *ramp);
+        }
+        MotionLaw::Samples { file } => {
+            if let Err(why) = crate::build::samples(file) {
+                e.add(&format!("{field}.file"), file, &why);
+            }
+        }
+    }
+}
+
 /// A vector as written in a scene.
 pub fn fmt_vec(v: &[f64]) -> String {
     format!(
@@ -1284,9 +1383,10 @@ mod tests {
 
     #[test]
     fn built_in_scenes_round_trip_and_validate() {
-        for (name, text) in crate::builtin::SCENES {
-            let a = Scene::parse(text).unwrap_or_else(|e| panic!("{name}: {e}"));
-            assert_eq!(a.name, *name);
+        for b in crate::builtin::SCENES {
+            let name = b.name;
+            let a = crate::builtin::parse(b, &[]).unwrap_or_else(|e| panic!("{name}: {e}"));
+            assert_eq!(a.name, name);
             assert!(a.validate().is_empty(), "{name}: {:?}", a.validate());
             let b = Scene::parse(&a.to_toml()).unwrap_or_else(|e| panic!("{name}: {e}"));
             assert_eq!(a, b, "{name} survives parse → serialise → parse");
@@ -1295,7 +1395,7 @@ mod tests {
 
     #[test]
     fn overrides_reach_nested_fields_and_array_items() {
-        let text = crate::builtin::get("dam-break-1p").expect("built-in");
+        let text = crate::builtin::get("dam-break-1p").expect("built-in").text;
         let s = Scene::parse_with(
             text,
             &[
@@ -1316,7 +1416,7 @@ mod tests {
 
     #[test]
     fn every_problem_is_reported_at_once() {
-        let text = crate::builtin::get("two-layer-box").expect("built-in");
+        let text = crate::builtin::get("two-layer-box").expect("built-in").text;
         let s = Scene::parse_with(
             text,
             &[

@@ -27,7 +27,7 @@ fn text(o: &Output) -> String {
     )
 }
 
-const NAMES: [&str; 8] = [
+const NAMES: [&str; 12] = [
     "dam-break-2p",
     "dam-break-1p",
     "hydrostatic",
@@ -36,6 +36,10 @@ const NAMES: [&str; 8] = [
     "injection-1d",
     "injection-2d",
     "water-column",
+    "sloshing-vented",
+    "sloshing-air",
+    "sloshing-air-n1.2",
+    "sloshing-air-n1.0",
 ];
 
 #[test]
@@ -374,4 +378,51 @@ fn validation_metrics_reach_the_summary() {
     let s = summary(&dir);
     assert!(s["validation"][2]["value"].is_null());
     assert!(text(&o).contains("not reached"));
+}
+
+#[test]
+fn table_motion_from_a_csv_file_drives_the_tank_frame() {
+    let dir = scratch("samples");
+    // A sampled sinusoid for the table, and the vented connected container driven by it.
+    let mut csv = String::from("t,x\n");
+    for k in 0..=400 {
+        let t = k as f64 * 0.005;
+        csv.push_str(&format!("{t},{}\n", 0.01 * (3.68 * t).sin()));
+    }
+    std::fs::write(dir.join("table.csv"), csv).expect("write csv");
+    let base = include_str!("../scenes/sloshing-vented.toml");
+    let scene = base.replace(
+        "law = { kind = \"ramped-sinusoid\", amplitude = 0.0412, omega = 3.6807, ramp = 5.0 }",
+        "law = { kind = \"samples\", file = \"table.csv\" }",
+    );
+    assert_ne!(scene, base);
+    std::fs::write(dir.join("scene.toml"), &scene).expect("write scene");
+    let path = dir.join("scene.toml");
+    let out = dir.join("out");
+    let o = cushion(&[
+        "run",
+        path.to_str().expect("path"),
+        "--out",
+        out.to_str().expect("path"),
+        "--set",
+        "end_time=0.003",
+        "--set",
+        "spacing=0.01",
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    let s = summary(&out);
+    assert_eq!(s["status"], "completed");
+    assert!(
+        s["effects"]
+            .as_array()
+            .expect("effects")
+            .iter()
+            .any(|e| e == "frame-acceleration")
+    );
+    // A broken time series is refused with the field named.
+    std::fs::write(dir.join("table.csv"), "t,x\n0,0\n0,1\n").expect("write csv");
+    let o = cushion(&["check", path.to_str().expect("path")]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(text(&o).contains("frame.law.file"), "{}", text(&o));
+    assert!(text(&o).contains("increase strictly"), "{}", text(&o));
 }
