@@ -367,6 +367,11 @@ impl<'a, const D: usize> Particles<'a, D> {
         self.g.pressure_offset[k]
     }
 
+    /// Multiply the pressure offset of ghost `k` by `factor`.
+    pub fn scale_ghost_pressure_offset(&mut self, k: usize, factor: f64) {
+        self.g.pressure_offset[k] *= factor;
+    }
+
     /// Positions of fluid particles and ghosts (m).
     pub fn position_all(&self) -> &[Vector<D>] {
         &self.b.position[..self.len + self.ghosts]

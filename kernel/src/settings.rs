@@ -290,6 +290,17 @@ pub struct StepSettings<const D: usize> {
     /// column it removes a first-step pressure jump at the interface but does not make the run
     /// stable, and at v0 = 0.2 m/s the period error is 0.96 % with it and 0.56 % without.
     pub phase_divergence: bool,
+    /// Scale the wall images' pressure offsets of gas particles (`ρ_o g_eff·(r_m − r_o)`,
+    /// given by the plugins with the rest density) by `ρ(p_o)/ρ₀`, the gas's current density
+    /// by the equation of state, so the Neumann condition `∂p/∂n = ρ g_eff·n` holds for a
+    /// compressed gas (default). With the rest density, a gas compressed by a factor c sits
+    /// against a wall whose images are `(c − 1) ρ₀ g·(r_m − r_o)` too low: in the 2D injection
+    /// the air rows under the top wall are pushed away from it with a force that grows with
+    /// the compression, their velocities grow row against row (±0.013 m/s at 1 s, the flow
+    /// there is 0.001 m/s) while shifting holds their positions, and the GFD divergence of
+    /// that velocity reads 50 % too much compression, which the gas rows' continuity carries
+    /// into the pressure (+0.25 % off the equation of state at 1 s, +1.4 % at 2 s).
+    pub gas_ghost_density: bool,
     /// Surface taper of incompressible rows (after King & Lind's ISPH): a particle whose
     /// density ratio ρ*/ρ₀ lies in `[lo, hi]` has its row's off-diagonal entries and source
     /// scaled by `τ = (1 − cos(π (ρ*/ρ₀ − lo)/(hi − lo)))/2`, so the pressure blends smoothly to
@@ -341,6 +352,7 @@ impl<const D: usize> StepSettings<D> {
             pressure_theta: 1.0,
             cross_phase_radius: Some(1.5),
             phase_divergence: false,
+            gas_ghost_density: true,
             surface_taper: None,
             max_speed: 100.0,
             collision: Collision::default(),

@@ -433,6 +433,17 @@ impl<'a, const D: usize, S: LinearSolver> Simulation<'a, D, S> {
             };
             boundary.generate_ghosts(&mut ctx)?;
         }
+        if self.settings.gas_ghost_density {
+            // The images' Neumann offset ρ_o g_eff·(r_m − r_o) was given with the owner's rest
+            // density; a gas's hydrostatic gradient is that of its current density.
+            for k in 0..self.particles.ghost_count() {
+                let o = self.particles.ghost_owner(k);
+                if let Some(rho) = self.gas_state_density(o) {
+                    let f = rho / self.particles.rest_density()[o];
+                    self.particles.scale_ghost_pressure_offset(k, f);
+                }
+            }
+        }
         Ok(())
     }
 
@@ -1015,6 +1026,27 @@ impl<'a, const D: usize, S: LinearSolver> Simulation<'a, D, S> {
                 .map(|p| p.model),
             Some(PhaseModel::Polytropic { .. })
         )
+    }
+
+    /// The density of gas particle `i` by the equation of state at its current pressure;
+    /// `None` for an incompressible particle.
+    fn gas_state_density(&self, i: usize) -> Option<f64> {
+        let phase = self.settings.phase(self.particles.phase()[i])?;
+        let PhaseModel::Polytropic {
+            index,
+            reference_pressure,
+        } = phase.model
+        else {
+            return None;
+        };
+        let p = (self.settings.atmospheric_pressure + self.particles.pressure()[i])
+            .max(1e-6 * reference_pressure);
+        Some(polytropic_density(
+            phase.density,
+            reference_pressure,
+            index,
+            p,
+        ))
     }
 
     /// See [`StepReport::max_eos_gap`].
