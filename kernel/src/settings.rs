@@ -301,6 +301,16 @@ pub struct StepSettings<const D: usize> {
     /// that velocity reads 50 % too much compression, which the gas rows' continuity carries
     /// into the pressure (+0.25 % off the equation of state at 1 s, +1.4 % at 2 s).
     pub gas_ghost_density: bool,
+    /// Density ρ̄_ij of a cross-phase pair in Eqs. 12–13 weighted by the particles' spacings,
+    /// `ρ̄ = (s_i ρ_i + s_j ρ_j)/(s_i + s_j)` with `s = (ρ₀/ρ)^(1/d)` (the particle's own
+    /// volume): the ghost-fluid interface coefficient with the interface where the particles'
+    /// volumes meet. The plain mean `(ρ_i + ρ_j)/2` puts the interface midway, which a
+    /// compressed gas next to a liquid does not: the hydrostatic jump `ρ_w g s_w/2 + ρ_a g s_a/2`
+    /// then reads as a force `g (s_w − s_a)/(s_w + s_a)` on the gas particle (0.05 g at 10 %
+    /// compression, 0.18 g at 43 %). At rest (`ρ = ρ₀` for both) it is the mean. Default on;
+    /// off: the paper's mean. In the 2D injection it is what keeps the interface regular past
+    /// ≈ 2.3 s at Δt = 5e-4 s and in a 0.1 m wide tube.
+    pub spacing_weighted_interface: bool,
     /// Surface taper of incompressible rows (after King & Lind's ISPH): a particle whose
     /// density ratio ρ*/ρ₀ lies in `[lo, hi]` has its row's off-diagonal entries and source
     /// scaled by `τ = (1 − cos(π (ρ*/ρ₀ − lo)/(hi − lo)))/2`, so the pressure blends smoothly to
@@ -353,6 +363,7 @@ impl<const D: usize> StepSettings<D> {
             cross_phase_radius: Some(1.5),
             phase_divergence: false,
             gas_ghost_density: true,
+            spacing_weighted_interface: true,
             surface_taper: None,
             max_speed: 100.0,
             collision: Collision::default(),

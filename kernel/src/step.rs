@@ -35,6 +35,26 @@ pub fn polytropic_density(rho_ref: f64, p_ref: f64, index: f64, p: f64) -> f64 {
     rho_ref * libm::pow(p / p_ref, 1.0 / index)
 }
 
+/// ρ̄_ij of Eqs. 12–13: the mean `(ρ_i + ρ_j)/2`, or for a cross-phase pair with `weighted`
+/// the spacing-weighted `(s_i ρ_i + s_j ρ_j)/(s_i + s_j)`, `s = (ρ₀/ρ)^(1/d)` (see
+/// [`StepSettings::spacing_weighted_interface`]).
+fn pair_density<const D: usize>(
+    weighted: bool,
+    rho: &[f64],
+    rho0: &[f64],
+    phase: &[crate::particles::PhaseId],
+    i: usize,
+    j: usize,
+) -> f64 {
+    let (ri, rj) = (rho[i], rho[j]);
+    if !weighted || phase[i] == phase[j] {
+        return 0.5 * (ri + rj);
+    }
+    let e = 1.0 / D as f64;
+    let (si, sj) = (libm::pow(rho0[i] / ri, e), libm::pow(rho0[j] / rj, e));
+    (si * ri + sj * rj) / (si + sj)
+}
+
 /// The stages of a step, for per-stage timing.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Stage {
@@ -854,6 +874,13 @@ impl<'a, const D: usize, S: LinearSolver> Simulation<'a, D, S> {
             let rho = &self.work.density;
             let gfd = &self.gfd;
             let particles = &self.particles;
+            let (weighted, rho0_all, phase_all) = (
+                self.settings.spacing_weighted_interface,
+                self.particles.rest_density_all(),
+                self.particles.phase_all(),
+            );
+            let pair_density =
+                |i: usize, j: usize| pair_density::<D>(weighted, rho, rho0_all, phase_all, i, j);
             let mps_laplacian = self.mps_laplacian;
             let guard = self.settings.m_matrix_guard;
             let re = self.settings.gfd.support;
@@ -918,7 +945,7 @@ impl<'a, const D: usize, S: LinearSolver> Simulation<'a, D, S> {
                     } else {
                         *lap
                     };
-                    let c = lap * 2.0 / (rho[i] + rho[j]); // Eq. 13
+                    let c = lap / pair_density(i, j); // Eq. 13
                     if c == 0.0 {
                         continue; // a neighbour outside the stencil (cross-phase selection)
                     }
@@ -992,6 +1019,18 @@ impl<'a, const D: usize, S: LinearSolver> Simulation<'a, D, S> {
             d += g.dot(&(velocity(j) - vi));
         }
         d
+    }
+
+    /// ρ̄_ij of Eqs. 12–13 (see [`StepSettings::spacing_weighted_interface`]).
+    fn pair_density(&self, i: usize, j: usize) -> f64 {
+        pair_density::<D>(
+            self.settings.spacing_weighted_interface,
+            &self.work.density,
+            self.particles.rest_density_all(),
+            self.particles.phase_all(),
+            i,
+            j,
+        )
     }
 
     /// Right-hand side of an incompressible row for `source` (method notes §3).
@@ -1228,9 +1267,23 @@ impl<'a, const D: usize, S: LinearSolver> Simulation<'a, D, S> {
                 self.work.old_gradient[i] = Vector::<D>::zeros();
                 continue; // v = v*: gravity only
             }
-            let g = self
-                .gfd
-                .gradient_over_density(i, self.particles.pressure_all(), rho);
+            let g = if self.settings.spacing_weighted_interface {
+                let p = self.particles.pressure_all();
+                let mut g = Vector::<D>::zeros();
+                for (&j, c) in self
+                    .gfd
+                    .neighbours(i)
+                    .iter()
+                    .zip(self.gfd.gradient_coefficients(i))
+                {
+                    let j = j as usize;
+                    g += c * ((p[j] - p[i]) / self.pair_density(i, j));
+                }
+                g
+            } else {
+                self.gfd
+                    .gradient_over_density(i, self.particles.pressure_all(), rho)
+            };
             let v_star = self.particles.velocity()[i];
             self.work.old_gradient[i] = g;
             let v = v_star - g * (self.settings.pressure_theta * dt);
