@@ -97,8 +97,9 @@ fn water_under_air(width: f64, water: f64, top: f64, l0: f64) -> (Vec<NewParticl
     (particles, n_water)
 }
 
-/// A simulation of `particles` in the closed box `[0, width] × [0, top]` with no-slip mirror
+/// A simulation of `particles` in the closed box `[0, width] × [0, top]` with mirror
 /// walls, BiCGSTAB with ILU(0), `ghosts` ghost slots and `max_neighbours` per row.
+#[allow(clippy::too_many_arguments)]
 fn closed_box(
     settings: StepSettings<2>,
     particles: Vec<NewParticle<2>>,
@@ -106,6 +107,7 @@ fn closed_box(
     top: f64,
     ghosts: usize,
     max_neighbours: usize,
+    slip: Slip,
 ) -> Result<(TankSimulation, MirrorWalls), StepError> {
     let n = particles.len();
     let domain = Aabb::new(
@@ -124,12 +126,8 @@ fn closed_box(
         SolverSettings::default(),
         Preconditioner::Ilu0,
     )?;
-    let walls = MirrorWalls::rectangle(
-        Vector::<2>::zeros(),
-        Vector::<2>::new(width, top),
-        Slip::NoSlip,
-    )
-    .map_err(StepError::Plugin)?;
+    let walls = MirrorWalls::rectangle(Vector::<2>::zeros(), Vector::<2>::new(width, top), slip)
+        .map_err(StepError::Plugin)?;
     Ok((sim, walls))
 }
 
@@ -144,7 +142,7 @@ pub fn two_layer_box(s: &TwoLayerSettings) -> Result<TwoLayerResult, StepError> 
     let _ = settings.phases.push(air_phase);
     settings.effects = Effects::GRAVITY | Effects::VISCOSITY;
     settings.source = s.source;
-    let (mut sim, walls) = closed_box(settings, particles, s.width, top, n, 48)?;
+    let (mut sim, walls) = closed_box(settings, particles, s.width, top, n, 48, Slip::NoSlip)?;
     let probe = PressureProbe::new("bottom", Vector::<2>::new(0.5 * s.width, 0.0), 2.1 * l0);
     let mut plugins = (walls, probe);
     let layer = |sim: &Simulation<'static, 2, _>| {
@@ -300,6 +298,13 @@ pub struct Injection2dSettings {
     pub gas_alpha: Option<f64>,
     /// See `StepSettings::pressure_theta`.
     pub pressure_theta: f64,
+    /// Wall condition of the tube's walls. Free slip by default: the interface slides along
+    /// the side walls at the injection speed, and a contact line moving along a no-slip wall
+    /// is singular (Huh & Scriven 1971); at L0 = 5 mm the air the no-slip walls hold back
+    /// (its Stokes layer, √(ν_a t) ≈ 4 mm at 1 s) is overtaken by the rising water and piles
+    /// into the lowest air row at the wall, which then breaks up (≈ 1.2 s). The reference
+    /// (Eq. 26) is plug flow.
+    pub walls: Slip,
 }
 
 impl Default for Injection2dSettings {
@@ -315,6 +320,7 @@ impl Default for Injection2dSettings {
             shifting: true,
             gas_alpha: None,
             pressure_theta: 1.0,
+            walls: Slip::FreeSlip,
         }
     }
 }
@@ -396,7 +402,7 @@ pub fn injection_2d_with(
         settings.effects = settings.effects | Effects::SHIFTING;
         settings.shifting.gas = true;
     }
-    let (mut sim, mut walls) = closed_box(settings, particles, s.width, top, 2 * n, 64)?;
+    let (mut sim, mut walls) = closed_box(settings, particles, s.width, top, 2 * n, 64, s.walls)?;
     // Wall 0 of the rectangle is the bottom.
     walls
         .set_motion(
