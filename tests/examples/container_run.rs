@@ -1,5 +1,6 @@
 //! The connected-container sloshing tank (paper §5.4) in the tank frame:
-//! `cargo run --release -p cushion-cases --example container_run -- [L0] [END_TIME] [N|vented]`.
+//! `cargo run --release -p cushion-cases --example container_run -- [L0] [END_TIME] [N|vented]`
+//! (env `FREESLIP`: free-slip walls).
 use cushion_cases::container::{self, ContainerSettings, PROBES};
 
 fn main() {
@@ -14,6 +15,11 @@ fn main() {
             None => d.air_index,
             Some("vented") => None,
             Some(n) => Some(n.parse().expect("polytropic index or `vented`")),
+        },
+        slip: if std::env::var("FREESLIP").is_ok() {
+            cushion_boundaries::Slip::FreeSlip
+        } else {
+            d.slip
         },
         ..d
     };

@@ -82,6 +82,8 @@ pub struct ContainerSettings {
     pub air_index: Option<f64>,
     /// Table motion along x (the paper's: A₀ = 0.0412 m, ω = 3.6807 rad/s, t_r = 5 s).
     pub motion: WallMotion,
+    /// Velocity condition of the walls.
+    pub slip: Slip,
 }
 
 impl Default for ContainerSettings {
@@ -96,6 +98,7 @@ impl Default for ContainerSettings {
                 omega: 3.6807,
                 ramp: 5.0,
             },
+            slip: Slip::NoSlip,
         }
     }
 }
@@ -170,7 +173,7 @@ pub fn connected_container(s: &ContainerSettings) -> Result<ContainerResult, Ste
         SolverSettings::default(),
         Preconditioner::Ilu0,
     )?;
-    let mut walls = MirrorWalls::new(Slip::NoSlip);
+    let mut walls = MirrorWalls::new(s.slip);
     walls
         .polyline(&outline(), false)
         .map_err(StepError::Plugin)?;
