@@ -84,6 +84,7 @@ pub mod particles;
 pub mod settings;
 pub mod slots;
 pub mod step;
+pub mod storage;
 pub mod weight;
 
 pub use error::KernelError;

@@ -90,130 +90,37 @@ fn run() -> Option<f64> {
 
 mod tank {
     use cushion_boundaries::{ArcFreeSurface, MirrorWalls, Slip};
-    use cushion_kernel::gfd::{GfdBuffers, StencilKind};
-    use cushion_kernel::linsolve::{
-        BiCgStab, BiCgStabBuffers, CsrBuffers, Preconditioner, SolverSettings,
-    };
-    use cushion_kernel::particles::{
-        GhostBuffers, NewParticle, ParticleBuffers, ParticleFlags, Particles, PhaseId,
-    };
+    use cushion_kernel::linsolve::{Preconditioner, SolverSettings};
+    use cushion_kernel::particles::{NewParticle, PhaseId};
     use cushion_kernel::settings::StepSettings;
-    use cushion_kernel::step::{Simulation, WorkBuffers};
-    use cushion_kernel::{Aabb, Matrix, Slots, Vector};
+    use cushion_kernel::storage::Storage;
+    use cushion_kernel::{Aabb, Vector};
 
     const NX: usize = 10;
     const NY: usize = 8;
     const N: usize = NX * NY;
-    const GHOSTS: usize = 2 * N;
-    const P: usize = N + GHOSTS;
-    const K: usize = 48;
-    const CELLS: usize = 256;
-    const ENTRIES: usize = N * (K + 1);
 
     /// Largest gauge pressure (Pa) after `steps` steps of a 0.2 × 0.16 m water tank at
     /// L0 = 0.02 m; NaN on any error.
     pub fn run(steps: u32) -> f64 {
         let l0 = 0.02;
-        let (mut pos, mut vel) = ([Vector::<2>::zeros(); P], [Vector::<2>::zeros(); P]);
-        let (mut pre, mut rho0, mut mass, mut nd) = ([0.0; P], [0.0; P], [0.0; P], [0.0; P]);
-        let mut phase = [PhaseId::WATER; P];
-        let mut flags = [ParticleFlags::default(); P];
-        let mut owner = [0u32; GHOSTS];
-        let mut vmap = [Matrix::<2>::identity(); GHOSTS];
-        let mut voff = [Vector::<2>::zeros(); GHOSTS];
-        let mut poff = [0.0; GHOSTS];
-        let mut in_density = [true; GHOSTS];
-        let Ok(mut particles) = Particles::with_ghosts(
-            ParticleBuffers {
-                position: Slots::Borrowed(&mut pos),
-                velocity: Slots::Borrowed(&mut vel),
-                pressure: Slots::Borrowed(&mut pre),
-                phase: Slots::Borrowed(&mut phase),
-                rest_density: Slots::Borrowed(&mut rho0),
-                mass: Slots::Borrowed(&mut mass),
-                number_density: Slots::Borrowed(&mut nd),
-                flags: Slots::Borrowed(&mut flags),
-            },
-            GhostBuffers {
-                owner: Slots::Borrowed(&mut owner),
-                velocity_map: Slots::Borrowed(&mut vmap),
-                velocity_offset: Slots::Borrowed(&mut voff),
-                pressure_offset: Slots::Borrowed(&mut poff),
-                in_density: Slots::Borrowed(&mut in_density),
-            },
-        ) else {
-            return f64::NAN;
-        };
-        if particles
-            .extend((0..N).map(|k| NewParticle {
-                position: Vector::<2>::new(
-                    ((k % NX) as f64 + 0.5) * l0,
-                    ((k / NX) as f64 + 0.5) * l0,
-                ),
-                velocity: Vector::<2>::zeros(),
-                phase: PhaseId::WATER,
-                rest_density: 1000.0,
-            }))
-            .is_err()
-        {
-            return f64::NAN;
-        }
-        let mut cell_start = [0u32; CELLS];
-        let (mut cell_entries, mut particle_cell) = ([0u32; P], [0u32; P]);
-        let (mut row_len, mut rows) = ([0u16; N], [0u32; N * K]);
-        let (mut gradient, mut laplacian) = ([Vector::<2>::zeros(); N * K], [0.0; N * K]);
-        let (mut kind, mut support) = ([StencilKind::default(); N], [0.0; N]);
-        let (mut row_ptr, mut col, mut val) = ([0u32; N + 1], [0u32; ENTRIES], [0.0; ENTRIES]);
-        let mut vectors = [0.0; 8 * N];
-        let (mut factors, mut diagonal) = ([0.0; ENTRIES], [0u32; N]);
-        let mut old_position = [Vector::<2>::zeros(); N];
-        let mut shift = [Vector::<2>::zeros(); 2 * N];
-        let mut old_gradient = [Vector::<2>::zeros(); N];
-        let mut density = [0.0; P];
-        let (mut rhs, mut solution, mut column_slot) = ([0.0; N], [0.0; N], [u32::MAX; N]);
-        let Ok(solver) = BiCgStab::new(
-            SolverSettings::default(),
-            Preconditioner::Ilu0,
-            BiCgStabBuffers {
-                vectors: Slots::Borrowed(&mut vectors),
-                factors: Slots::Borrowed(&mut factors),
-                diagonal: Slots::Borrowed(&mut diagonal),
-            },
-        ) else {
-            return f64::NAN;
-        };
+        // Every buffer of the step in one value on the stack: N fluid, 3N points, 48
+        // neighbours (49 matrix entries) per row, 256 cells.
+        let mut storage = Storage::<2, N, { 3 * N }, 48, 49, 256>::new();
+        let water = (0..N).map(|k| NewParticle {
+            position: Vector::<2>::new(((k % NX) as f64 + 0.5) * l0, ((k / NX) as f64 + 0.5) * l0),
+            velocity: Vector::<2>::zeros(),
+            phase: PhaseId::WATER,
+            rest_density: 1000.0,
+        });
         let domain = Aabb::new(Vector::<2>::repeat(-0.1), Vector::<2>::new(0.3, 0.4));
         let settings = StepSettings::water(l0, Vector::<2>::new(0.0, -9.81), 1e-3);
-        let Ok(mut sim) = Simulation::new(
+        let Ok(mut sim) = storage.simulation(
             settings,
-            particles,
+            water,
             domain,
-            GfdBuffers {
-                cell_start: Slots::Borrowed(&mut cell_start),
-                cell_entries: Slots::Borrowed(&mut cell_entries),
-                particle_cell: Slots::Borrowed(&mut particle_cell),
-                row_len: Slots::Borrowed(&mut row_len),
-                rows: Slots::Borrowed(&mut rows),
-                gradient: Slots::Borrowed(&mut gradient),
-                laplacian: Slots::Borrowed(&mut laplacian),
-                kind: Slots::Borrowed(&mut kind),
-                support: Slots::Borrowed(&mut support),
-            },
-            CsrBuffers {
-                row_ptr: Slots::Borrowed(&mut row_ptr),
-                col: Slots::Borrowed(&mut col),
-                val: Slots::Borrowed(&mut val),
-            },
-            WorkBuffers {
-                old_position: Slots::Borrowed(&mut old_position),
-                shift: Slots::Borrowed(&mut shift),
-                old_gradient: Slots::Borrowed(&mut old_gradient),
-                density: Slots::Borrowed(&mut density),
-                rhs: Slots::Borrowed(&mut rhs),
-                solution: Slots::Borrowed(&mut solution),
-                column_slot: Slots::Borrowed(&mut column_slot),
-            },
-            solver,
+            SolverSettings::default(),
+            Preconditioner::Ilu0,
         ) else {
             return f64::NAN;
         };
