@@ -187,6 +187,8 @@ pub struct Snapshot<'a> {
     pub one_dimensional: bool,
     /// Draw the pressure panel (2D).
     pub with_pressure: bool,
+    /// Wall segments to draw (2D, m).
+    pub walls: &'a [([f64; 2], [f64; 2])],
 }
 
 const PHASE_COLOURS: [RGBColor; 4] = [
@@ -313,6 +315,12 @@ fn draw_snapshot(path: &Path, s: &Snapshot<'_>) -> Result<(), Box<dyn std::error
             };
             Circle::new((x[0], x[1]), radius, c.filled())
         }))?;
+        for (a, b) in s.walls {
+            chart.draw_series(std::iter::once(PathElement::new(
+                vec![(a[0], a[1]), (b[0], b[1])],
+                BLACK.stroke_width(2),
+            )))?;
+        }
     }
     root.present()?;
     Ok(())
