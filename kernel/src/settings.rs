@@ -311,6 +311,12 @@ pub struct StepSettings<const D: usize> {
     /// off: the paper's mean. In the 2D injection it is what keeps the interface regular past
     /// ≈ 2.3 s at Δt = 5e-4 s and in a 0.1 m wide tube.
     pub spacing_weighted_interface: bool,
+    /// In a gas particle's density sum (Eq. 6), a liquid neighbour counts as the number of gas
+    /// particles that would fill its volume, the gas's compression ratio `ρ/ρ₀` (at its
+    /// equation-of-state density; both phases start at the spacing L0). A liquid neighbour
+    /// keeps its rest spacing while the gas is compressed, so counted as one particle it reads
+    /// the gas next to the interface as less dense than it is.
+    pub gas_volume_weighting: bool,
     /// Surface taper of incompressible rows (after King & Lind's ISPH): a particle whose
     /// density ratio ρ*/ρ₀ lies in `[lo, hi]` has its row's off-diagonal entries and source
     /// scaled by `τ = (1 − cos(π (ρ*/ρ₀ − lo)/(hi − lo)))/2`, so the pressure blends smoothly to
@@ -364,6 +370,7 @@ impl<const D: usize> StepSettings<D> {
             phase_divergence: false,
             gas_ghost_density: true,
             spacing_weighted_interface: true,
+            gas_volume_weighting: true,
             surface_taper: None,
             max_speed: 100.0,
             collision: Collision::default(),

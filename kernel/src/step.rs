@@ -516,13 +516,34 @@ impl<'a, const D: usize, S: LinearSolver> Simulation<'a, D, S> {
             PhaseDensity::OwnPhaseLiquids => kernel == DensityKernel::Sharp,
             PhaseDensity::OwnPhase => true,
         };
+        // A gas particle counts a liquid neighbour as the number of its own particles that
+        // would fill that neighbour's volume: the gas's compression ratio ρ/ρ₀ (both started at
+        // the spacing L0; see `StepSettings::gas_volume_weighting`).
+        let compression = if self.settings.gas_volume_weighting && kernel == DensityKernel::W2 {
+            self.gas_state_density(i)
+                .map(|rho| rho / self.particles.rest_density()[i])
+        } else {
+            None
+        };
+        let models = &self.settings.phases;
         for &j in self.gfd.neighbours(i) {
             let j = j as usize;
             if own_phase && phase[j] != phase[i] {
                 continue;
             }
             if j < n_fluid || self.particles.ghost_in_density(j - n_fluid) {
-                n += kernel.weight((p[j] - p[i]).norm(), re);
+                let w = kernel.weight((p[j] - p[i]).norm(), re);
+                n += match compression {
+                    Some(c)
+                        if phase[j] != phase[i]
+                            && models
+                                .get(phase[j].0 as usize)
+                                .is_some_and(|m| m.model == PhaseModel::Incompressible) =>
+                    {
+                        w * c
+                    }
+                    _ => w,
+                };
             }
         }
         if boundary.capabilities().contains(Capabilities::WALL_DENSITY) {

@@ -4,13 +4,13 @@
 //! 117.43, 138.48, 166.95 kPa at 1, 2, 3 s; mean air density at 3 s within 0.5 % of 1.72 kg/m³;
 //! water volume within 0.5 %; a sharp interface.
 //!
-//! KNOWN SHORTFALL (`cargo test --release -p cushion-cases --test injection -- --ignored
-//! --nocapture`): the mean air pressure is −0.128 / −0.352 / −0.694 % off at 1, 2, 3 s
-//! (linearised closure: see the example `injection_run`), the water volume +0.057 %, the
-//! interface sharp, but the mean kernel-sum air density (w₂ sum calibrated on the lattice) is
-//! −0.526 % off at 3 s against the 0.5 % asked (the paper: 1.35 %); the density from the geometry
-//! (air mass over the column above the water) is 1.7203 kg/m³ (+0.02 %). The quick variant
-//! holds the pressure, volume and interface to 1 s.
+//! Measured (the full run takes 0.3 s, so it is in the default suite): mean air pressure
+//! +0.003 / −0.008 / −0.012 % at 1, 2, 3 s (the linearised closure of Eq. 21: −0.29 / −1.24 /
+//! −2.93 %, see the example `injection_run`), mean kernel-sum air density (w₂ sum calibrated on
+//! the lattice) −0.021 % at 3 s (the paper: 1.35 %), water volume +0.003 %, the interface sharp.
+//! Before gas particles counted a water neighbour by the gas's compression ratio
+//! (`StepSettings::gas_volume_weighting`) the density was −0.526 % and the pressure −0.694 % off
+//! at 3 s.
 use cushion_cases::tube::{self, InjectionSample, InjectionSettings};
 
 fn report(samples: &[InjectionSample]) {
@@ -43,7 +43,6 @@ fn injection_1d_quick_first_second() {
 }
 
 #[test]
-#[ignore = "known shortfall: off target at 2–3 s (see the module doc)"]
 fn injection_1d_to_3_s() {
     let (samples, stats) =
         tube::injection(&InjectionSettings::default(), &[1.0, 2.0, 3.0]).expect("runs");
