@@ -10,8 +10,9 @@
 //! first-layer cross-phase selection). Measured: RMS 2.36 % of the swing, period 0.1305 s
 //! against the ODE's 0.1300 s (+0.41 %), peaks 130.5 → 130.1 kPa (ODE 130.7); about the same for
 //! θ from 0.55 to 0.7 and at Δt = 5e-5 s (2.67 %, +0.50 %). With the default θ = 1 and the gas
-//! pull (α 0.02) the run is stable but damped: RMS 5.95 %, period +0.72 %, peaks 130.1 →
-//! 125.0 kPa; θ = 1 without the pull lets the peaks grow 5 % in four periods. The defaults
+//! pull (α 0.02) the run is stable but damped: RMS 2.58 %, period +0.18 %, peaks 130.5 →
+//! 127.8 kPa (−2.1 %; before `gas_volume_weighting`: RMS 5.95 %, period +0.72 %, 130.1 →
+//! 125.0 kPa); θ = 1 without the pull let the peaks grow 5 % in four periods. The defaults
 //! stay: the 1D injection blows up with θ = 0.6 at its Δt = 1 ms, and the air tube needs the gas
 //! pull (amplitude +18 % without it).
 //! `cargo test --release -p cushion-cases --test water_column -- --nocapture`; the
