@@ -1,7 +1,7 @@
 //! Water injection into a closed air tube (paper §5.1) in a narrow 2D tube:
 //! `cargo run --release -p cushion-cases --example injection_2d_run -- [SOURCE] [END_TIME]`
 //! (env `NOSHIFT`: particle shifting off; `DT`: the fixed Δt in s; `GAS_ALPHA`: α of the gas
-//! rows); `THETA` (the pressure's time weight).
+//! rows); `THETA` (the pressure's time weight); `WIDTH` (m); `NOSLIP`: no-slip tube walls.
 use cushion_cases::layers::{self, Injection2dSettings};
 
 fn main() {
@@ -21,6 +21,11 @@ fn main() {
             .ok()
             .map(|v| v.parse().expect("GAS_ALPHA")),
         width: std::env::var("WIDTH").map_or(d.width, |v| v.parse().expect("WIDTH")),
+        walls: if std::env::var("NOSLIP").is_ok() {
+            cushion_boundaries::Slip::NoSlip
+        } else {
+            d.walls
+        },
         ..d
     };
     let end: f64 = a.get(2).map_or(3.0, |x| x.parse().expect("end time in s"));
