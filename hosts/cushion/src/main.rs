@@ -13,26 +13,14 @@
 //! Exit codes: 0 success, 1 a run that failed (solver, blow-up, I/O), 2 bad input (scene,
 //! arguments), 130 interrupted by Ctrl-C (outputs written so far are kept).
 
-mod build;
-mod builtin;
-mod output;
-mod plot;
-mod probes;
-mod run;
-mod scene;
-mod study;
-mod vtk;
-
 use std::path::PathBuf;
 use std::process::ExitCode;
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::Ordering;
 
 use clap::{Parser, Subcommand};
 
-use crate::scene::Scene;
-
-/// Set by Ctrl-C: the run stops after the current step.
-pub static STOP: AtomicBool = AtomicBool::new(false);
+use cushion::scene::Scene;
+use cushion::{Failure, STOP, build, builtin, output, run, study};
 
 /// Cushion: water–air flows with compressible air pockets (2P-CPM).
 #[derive(Debug, Parser)]
@@ -79,36 +67,6 @@ enum Command {
     },
     /// Accuracy of the Laplacian on irregular particles (paper §4.1, Figure 3).
     LaplacianStudy(study::Args),
-}
-
-/// A failure the user should read: what went wrong, and the exit code it maps to.
-#[derive(Debug)]
-pub struct Failure {
-    message: String,
-    code: u8,
-}
-
-impl Failure {
-    /// Bad input (arguments, files): exit code 2.
-    pub fn input(message: impl Into<String>) -> Self {
-        Self {
-            message: message.into(),
-            code: 2,
-        }
-    }
-
-    /// A failure while running (I/O, solver): exit code 1.
-    pub fn run(message: impl Into<String>) -> Self {
-        Self {
-            message: message.into(),
-            code: 1,
-        }
-    }
-}
-
-/// Default output folder for a command.
-pub fn default_out(name: &str) -> PathBuf {
-    PathBuf::from("out").join(name)
 }
 
 /// Read, parse and validate a scene; every problem in one message.

@@ -631,14 +631,22 @@ impl Scene {
 
     /// The number of lattice sites of each fluid region (the particles it will hold).
     pub fn region_counts(&self) -> Vec<usize> {
+        // In floating point, saturating: a huge region (or a tiny spacing) must read as huge,
+        // not wrap around.
         self.fluid
             .iter()
             .map(|r| {
-                r.min
+                let n: f64 = r
+                    .min
                     .iter()
                     .zip(&r.max)
-                    .map(|(a, b)| ((b - a) / self.spacing).round().max(0.0) as usize)
-                    .product()
+                    .map(|(a, b)| ((b - a) / self.spacing).round().max(0.0))
+                    .product();
+                if n.is_nan() {
+                    0
+                } else {
+                    n.min(usize::MAX as f64) as usize
+                }
             })
             .collect()
     }
@@ -1080,7 +1088,10 @@ impl Scene {
             good.push(k);
         }
         if self.spacing > 0.0 && self.spacing.is_finite() {
-            let total: usize = self.region_counts().iter().sum();
+            let total = self
+                .region_counts()
+                .iter()
+                .fold(0usize, |a, &b| a.saturating_add(b));
             if total > MAX_PARTICLES {
                 e.add(
                     "spacing",
