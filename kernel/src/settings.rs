@@ -75,10 +75,15 @@ impl Effects {
     pub const COLLISION: Effects = Effects(1 << 4);
     /// Particle shifting (see [`Shifting`]).
     pub const SHIFTING: Effects = Effects(1 << 5);
-    /// No tension in incompressible phases: negative gauge pressures from the solve are set to
-    /// zero (atmospheric) before the corrector. Water at a free surface cavitates or separates
-    /// rather than pulling on its neighbours or a wall; without this, the spurious suction the
-    /// approximate projection produces at a jet or an impact clumps particles together.
+    /// No tension in incompressible phases: pressures from the solve below the lowest ambient
+    /// pressure are raised to it before the corrector. The ambient is the atmosphere (gauge
+    /// zero) or, when a gas phase is modelled, the lowest gas pressure if that is below
+    /// atmospheric: water under a gas pocket expanded below atmospheric legitimately sits below
+    /// zero gauge (hydrostatics only raises the pressure below an interface), and clamping it
+    /// to zero breaks the pressure continuity at the interface. Water at a free surface
+    /// cavitates or separates rather than pulling on its neighbours or a wall; without this,
+    /// the spurious suction the approximate projection produces at a jet or an impact clumps
+    /// particles together.
     pub const NO_TENSION: Effects = Effects(1 << 6);
 
     /// Whether every bit of `other` is set.

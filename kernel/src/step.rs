@@ -1264,9 +1264,20 @@ impl<'a, const D: usize, S: LinearSolver> Simulation<'a, D, S> {
         if self.effects().contains(Effects::NO_TENSION) {
             let phases = &self.settings.phases;
             let f = self.particles.fields_mut();
+            let liquid = |ph: &crate::particles::PhaseId| {
+                phases[ph.0 as usize].model == PhaseModel::Incompressible
+            };
+            // The lowest ambient pressure: the atmosphere's, or a gas's below it.
+            let floor = f
+                .pressure
+                .iter()
+                .zip(f.phase.iter())
+                .take(n)
+                .filter(|(_, ph)| !liquid(ph))
+                .fold(0.0, |m: f64, (p, _)| m.min(*p));
             for (p, ph) in f.pressure.iter_mut().zip(f.phase.iter()).take(n) {
-                if *p < 0.0 && phases[ph.0 as usize].model == PhaseModel::Incompressible {
-                    *p = 0.0;
+                if *p < floor && liquid(ph) {
+                    *p = floor;
                 }
             }
         }
