@@ -4,10 +4,11 @@
 //! (a non-finite value stops the step with an error), without a particle leaving the fluid
 //! space, and without two particles closer than 0.1 L0.
 //!
-//! KNOWN SHORTFALL (`cargo test --release -p cushion-cases --test container -- --ignored
-//! --nocapture`): with the air pocket (n = 1.4) the first air particle at the interface next
-//! to the right tank's left wall runs away at 0.91 s at L0 = 0.01 m (the same failure as the
-//! 2D water injection). The vented, single-phase tank runs.
+//! With the air pocket (n = 1.4) the run used to blow up at 0.91 s at L0 = 0.01 m: the pocket
+//! sits slightly below atmospheric (−45 to −60 Pa gauge), the no-tension clamp held the water
+//! under it at gauge zero instead of the hydrostatic pressure below the pocket, and the
+//! interface next to the right tank's left wall broke up. The clamp now floors at the lowest
+//! ambient pressure (the gas's when it is below atmospheric) and the run takes about 40 s.
 use cushion_cases::container::{self, ContainerResult, ContainerSettings, PROBES};
 
 fn report(r: &ContainerResult) {
@@ -42,7 +43,6 @@ fn vented_container_runs_two_seconds() {
 }
 
 #[test]
-#[ignore = "known shortfall: the air pocket's interface blows up (see the module doc)"]
 fn container_with_air_pocket_runs_two_seconds() {
     report(&container::connected_container(&ContainerSettings::default()).expect("runs 2 s"));
 }

@@ -123,7 +123,8 @@ pub enum Effect {
     Shifting,
     /// The collision guard between approaching particles (Koshizuka et al. 1998).
     Collision,
-    /// No tension in incompressible phases: negative gauge pressures are set to zero.
+    /// No tension in incompressible phases: pressures below the lowest ambient pressure (the
+    /// atmosphere, or a gas below it) are raised to it.
     NoTension,
     /// The tank frame of a shake table (`[frame]`): body force `−ẍ_t(t)` on every particle.
     FrameAcceleration,
