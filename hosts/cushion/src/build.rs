@@ -156,9 +156,11 @@ pub fn setup<const D: usize>(scene: &Scene) -> Setup<D> {
         .map(|m| law_reach(&m.law, scene.end_time))
         .fold(0.0, f64::max);
     let pad = 10.0 * l0 + travel;
+    // Above the walls (2D: y) spray may fly over an open tank: half the walls' height more.
+    let above = if D == 2 { 0.5 * (hi[1] - lo[1]) } else { 0.0 };
     let domain = Aabb::new(
         Vector::<D>::from_fn(|a, _| lo[a] - pad),
-        Vector::<D>::from_fn(|a, _| hi[a] + pad),
+        Vector::<D>::from_fn(|a, _| hi[a] + pad + if a == D - 1 { above } else { 0.0 }),
     );
     let n = particles.len();
     let capacity = Capacity {
