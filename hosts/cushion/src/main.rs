@@ -49,6 +49,14 @@ enum Command {
         /// Output folder (default `out/<scene name>`).
         #[arg(long)]
         out: Option<PathBuf>,
+        /// Publish the run live over iceoryx2 shared memory under this stream name (services
+        /// `NAME/frames` and `NAME/probes`; see the cushion-stream crate). The run never waits
+        /// for a subscriber.
+        #[arg(long, value_name = "NAME")]
+        publish: Option<String>,
+        /// With --publish: a particle frame every K steps (probes every step).
+        #[arg(long, value_name = "K", default_value_t = 1)]
+        publish_every: u64,
     },
     /// List the built-in scenes.
     Scenes,
@@ -179,7 +187,12 @@ fn execute(command: Command) -> Result<(), Failure> {
             println!("layout: {}", file.display());
             Ok(())
         }
-        Command::Run { scene, out } => {
+        Command::Run {
+            scene,
+            out,
+            publish,
+            publish_every,
+        } => {
             let (s, origin) = load(&scene)?;
             let out = out.unwrap_or_else(|| run::default_out(&s));
             // Ctrl-C: stop after the current step; a second one is not caught specially.
@@ -189,7 +202,11 @@ fn execute(command: Command) -> Result<(), Failure> {
                 counts(&s),
                 out.display()
             );
-            match run::run(&s, &origin, &out)? {
+            let publish = publish.map(|stream| run::Publish {
+                stream,
+                every: publish_every,
+            });
+            match run::run_with(&s, &origin, &out, publish.as_ref())? {
                 run::Outcome::Completed => Ok(()),
                 run::Outcome::Interrupted => Err(Failure {
                     message: "interrupted: outputs so far are kept".into(),

@@ -33,19 +33,52 @@ pub enum Outcome {
     Failed(String),
 }
 
+/// Live publishing of a run (`--publish`).
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Publish {
+    /// Stream name (the iceoryx2 services are `NAME/frames` and `NAME/probes`).
+    pub stream: String,
+    /// Publish every k-th step (probes every step).
+    pub every: u64,
+}
+
 /// Run `scene`, writing into `out`. `origin` says where the scene came from (summary).
 pub fn run(scene: &Scene, origin: &str, out: &Path) -> Result<Outcome, Failure> {
+    run_with(scene, origin, out, None)
+}
+
+/// [`run`], publishing the run live when `publish` is given.
+pub fn run_with(
+    scene: &Scene,
+    origin: &str,
+    out: &Path,
+    publish: Option<&Publish>,
+) -> Result<Outcome, Failure> {
     output::ensure_dir(out)?;
     output::ensure_dir(&out.join("frames"))?;
     output::write_atomic(&out.join("scene.toml"), scene.to_toml().as_bytes())?;
     match scene.dimension {
         1 => {
             let plugins = build::plugins_1d(scene).map_err(Failure::input)?;
-            with_solver(scene, origin, out, build::setup::<1>(scene), plugins)
+            with_solver(
+                scene,
+                origin,
+                out,
+                publish,
+                build::setup::<1>(scene),
+                plugins,
+            )
         }
         _ => {
             let plugins = build::plugins_2d(scene).map_err(Failure::input)?;
-            with_solver(scene, origin, out, build::setup::<2>(scene), plugins)
+            with_solver(
+                scene,
+                origin,
+                out,
+                publish,
+                build::setup::<2>(scene),
+                plugins,
+            )
         }
     }
 }
@@ -54,6 +87,7 @@ fn with_solver<const D: usize, B: Boundary<D>>(
     scene: &Scene,
     origin: &str,
     out: &Path,
+    publish: Option<&Publish>,
     setup: Setup<D>,
     plugins: B,
 ) -> Result<Outcome, Failure> {
@@ -70,7 +104,12 @@ fn with_solver<const D: usize, B: Boundary<D>>(
         domain,
         capacity,
     } = setup;
-    let ctx = Context { scene, origin, out };
+    let ctx = Context {
+        scene,
+        origin,
+        out,
+        publish,
+    };
     match scene.solver.kind {
         SolverKind::BicgstabIlu0 | SolverKind::BicgstabJacobi => {
             let pre = if scene.solver.kind == SolverKind::BicgstabIlu0 {
@@ -100,6 +139,91 @@ struct Context<'a> {
     scene: &'a Scene,
     origin: &'a str,
     out: &'a Path,
+    publish: Option<&'a Publish>,
+}
+
+/// The live stream of a run, when it publishes.
+#[cfg(feature = "stream")]
+struct Live {
+    publisher: cushion_stream::Publisher,
+    every: u64,
+    payload: Vec<f64>,
+    probes: Vec<f64>,
+    name: String,
+}
+
+#[cfg(feature = "stream")]
+impl Live {
+    fn new(p: &Publish, particles: usize, names: &[String]) -> Result<Self, Failure> {
+        let publisher =
+            cushion_stream::Publisher::new(&p.stream, particles, names).map_err(|e| match e {
+                cushion_stream::StreamError::AlreadyPublished(_)
+                | cushion_stream::StreamError::Name(_) => Failure::input(e.to_string()),
+                _ => Failure::run(e.to_string()),
+            })?;
+        Ok(Self {
+            publisher,
+            every: p.every.max(1),
+            payload: Vec::new(),
+            probes: Vec::new(),
+            name: p.stream.clone(),
+        })
+    }
+
+    /// Publish the state after a step (every k-th, and always the last with `flags`).
+    fn publish<const D: usize, S: LinearSolver>(
+        &mut self,
+        sim: &Simulation<'_, D, S>,
+        report: Option<&StepReport>,
+        probes: Option<(f64, &[f64])>,
+        flags: u32,
+    ) -> Result<(), Failure> {
+        let failure = |e: cushion_stream::StreamError| Failure::run(e.to_string());
+        if let Some((t, values)) = probes {
+            self.probes.clear();
+            self.probes.push(t);
+            self.probes.extend_from_slice(values);
+            self.publisher
+                .probes(sim.steps(), &self.probes)
+                .map_err(failure)?;
+        }
+        if flags == 0 && sim.steps() % self.every != 0 {
+            return Ok(());
+        }
+        let p = sim.particles();
+        let n = p.len();
+        let layout = cushion_stream::FrameLayout::new(n);
+        self.payload.clear();
+        self.payload.resize(layout.len(), 0.0);
+        for i in 0..n {
+            let (x, v) = (padded(&p.position()[i]), padded(&p.velocity()[i]));
+            self.payload[3 * i..3 * i + 3].copy_from_slice(&x);
+            self.payload[3 * n + 3 * i..3 * n + 3 * i + 3].copy_from_slice(&v);
+            self.payload[6 * n + i] = p.pressure()[i];
+            self.payload[7 * n + i] = f64::from(p.phase()[i].0);
+            self.payload[8 * n + i] =
+                f64::from(u8::from(p.flags()[i].contains(ParticleFlags::FREE_SURFACE)));
+            self.payload[9 * n + i] = p.mass()[i];
+        }
+        let mut per_phase = [0u32; cushion_stream::MAX_PHASES];
+        for q in p.phase() {
+            per_phase[(q.0 as usize).min(cushion_stream::MAX_PHASES - 1)] += 1;
+        }
+        let header = cushion_stream::FrameHeader {
+            dimension: D as u32,
+            step: sim.steps(),
+            time: sim.time(),
+            dt: report.map_or(0.0, |r| r.dt),
+            residual: report.map_or(0.0, |r| r.solve.residual),
+            particles: n as u32,
+            phases: sim.settings().phases.len() as u32,
+            per_phase,
+            solver_iterations: report.map_or(0, |r| r.solve.iterations),
+            flags,
+            ..Default::default()
+        };
+        self.publisher.frame(header, &self.payload).map_err(failure)
+    }
 }
 
 /// A wall clock for the kernel's per-stage timing.
@@ -176,6 +300,15 @@ struct Summary<'a> {
     frames: usize,
     outputs: Vec<String>,
     validation: Vec<CheckResult>,
+    stream: Option<StreamSummary>,
+}
+
+#[derive(Serialize)]
+struct StreamSummary {
+    name: String,
+    every: u64,
+    frames_published: u64,
+    frames_no_subscriber_received: u64,
 }
 
 #[derive(Serialize)]
@@ -484,13 +617,27 @@ fn drive<const D: usize, S: LinearSolver, B: Boundary<D>>(
         writer.frame(&sim, false)?;
         next_frame += frame_every;
     }
+    #[cfg(feature = "stream")]
+    let mut live = match ctx.publish {
+        Some(p) => Some(Live::new(p, sim.particles().len(), &table.names)?),
+        None => None,
+    };
+    #[cfg(not(feature = "stream"))]
+    if ctx.publish.is_some() {
+        return Err(Failure::input(
+            "--publish needs the `stream` feature of the cushion host (built without it)",
+        ));
+    }
     while sim.time() < scene.end_time - 1e-12 {
         if STOP.load(Ordering::Relaxed) {
             outcome = Outcome::Interrupted;
             break;
         }
-        match sim.step_timed(&mut plugins, &mut clock) {
-            Ok(r) => totals.add(&r),
+        let report = match sim.step_timed(&mut plugins, &mut clock) {
+            Ok(r) => {
+                totals.add(&r);
+                r
+            }
             Err(e) => {
                 outcome = Outcome::Failed(format!(
                     "step {} at t = {:.6} s failed: {e}",
@@ -498,14 +645,30 @@ fn drive<const D: usize, S: LinearSolver, B: Boundary<D>>(
                     sim.time()
                 ));
                 writer.frame(&sim, true)?;
+                #[cfg(feature = "stream")]
+                if let Some(l) = live.as_mut() {
+                    l.publish(
+                        &sim,
+                        None,
+                        None,
+                        cushion_stream::FLAG_LAST | cushion_stream::FLAG_FAILED,
+                    )?;
+                }
                 break;
             }
-        }
+        };
         let t = sim.time();
-        let values = probes
+        let values: Vec<f64> = probes
             .iter()
             .map(|p| probes::read(p, sim.particles(), sim.gfd(), l0, p_atm))
             .collect();
+        #[cfg(feature = "stream")]
+        if let Some(l) = live.as_mut() {
+            let done = sim.time() >= scene.end_time - 1e-12;
+            let flags = if done { cushion_stream::FLAG_LAST } else { 0 };
+            l.publish(&sim, Some(&report), Some((t, &values)), flags)?;
+        }
+        let _ = &report;
         table.rows.push((t, values));
         if take_frames && t >= next_frame - 1e-9 {
             writer.frame(&sim, false)?;
@@ -526,6 +689,21 @@ fn drive<const D: usize, S: LinearSolver, B: Boundary<D>>(
         progress.update(t, totals.steps);
     }
     progress.finish();
+    #[cfg(feature = "stream")]
+    if outcome == Outcome::Interrupted
+        && let Some(l) = live.as_mut()
+    {
+        l.publish(&sim, None, None, cushion_stream::FLAG_LAST)?;
+    }
+    #[cfg(feature = "stream")]
+    let stream = live.as_ref().map(|l| StreamSummary {
+        name: l.name.clone(),
+        every: l.every,
+        frames_published: l.publisher.stats().frames,
+        frames_no_subscriber_received: l.publisher.stats().unreceived,
+    });
+    #[cfg(not(feature = "stream"))]
+    let stream: Option<StreamSummary> = None;
     let wall = started.elapsed().as_secs_f64();
     output::write_atomic(&ctx.out.join("probes.csv"), table.csv().as_bytes())?;
     writer.outputs.push("probes.csv".into());
@@ -633,6 +811,7 @@ fn drive<const D: usize, S: LinearSolver, B: Boundary<D>>(
                 }
             })
             .collect(),
+        stream,
     };
     let json = serde_json::to_string_pretty(&summary)
         .map_err(|e| Failure::run(format!("cannot encode the summary: {e}")))?;
@@ -696,6 +875,12 @@ fn print_summary(s: &Summary<'_>, out: &Path) {
             ),
             _ => println!("validation: {}: not reached by the run", c.metric),
         }
+    }
+    if let Some(st) = &s.stream {
+        println!(
+            "stream `{}`: {} frames published (every {} steps), {} reached no subscriber",
+            st.name, st.frames_published, st.every, st.frames_no_subscriber_received
+        );
     }
     println!(
         "outputs in {}: {} (ParaView: open frames.pvd)",
