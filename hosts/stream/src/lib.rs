@@ -303,6 +303,7 @@ impl Publisher {
         particles: usize,
         probe_names: &[String],
     ) -> Result<Self, StreamError> {
+        quiet();
         let node = NodeBuilder::new()
             .create::<ipc::Service>()
             .map_err(|e| ipc("creating the node")(&e))?;
@@ -415,6 +416,12 @@ pub struct ProbeValues {
     pub values: Vec<f64>,
 }
 
+/// iceoryx2 logs warnings such as "no config file was loaded" (harmless: defaults are used);
+/// show only errors unless `IOX2_LOG_LEVEL` says otherwise.
+fn quiet() {
+    set_log_level_from_env_or(LogLevel::Error);
+}
+
 /// Wall-clock nanoseconds since the Unix epoch (comparable across local processes).
 pub fn now_ns() -> u64 {
     std::time::SystemTime::now()
@@ -477,6 +484,7 @@ impl Frame {
 impl Subscriber {
     /// Subscribe to `stream` (the services are created if the publisher is not up yet).
     pub fn new(stream: &str) -> Result<Self, StreamError> {
+        quiet();
         let node = NodeBuilder::new()
             .create::<ipc::Service>()
             .map_err(|e| ipc("creating the node")(&e))?;
