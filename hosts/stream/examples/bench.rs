@@ -108,7 +108,10 @@ fn cushion_ms_per_step(cushion: &str, publish: bool, tag: usize) -> f64 {
         })
     });
     std::thread::sleep(Duration::from_millis(200));
-    let o = Command::new(cushion).args(&args).output().expect("cushion runs");
+    let o = Command::new(cushion)
+        .args(&args)
+        .output()
+        .expect("cushion runs");
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     if let Some(w) = watcher {
         let _ = w.join();
@@ -136,7 +139,9 @@ mod serde_like {
 
 fn main() {
     let args: Vec<String> = std::env::args().collect();
-    println!("| frame | payload | paced 5 ms: latency median / p99 (µs) | flat out: frames/s published, received |");
+    println!(
+        "| frame | payload | paced 5 ms: latency median / p99 (µs) | flat out: frames/s published, received |"
+    );
     println!("|---|---|---|---|");
     for n in [10_000usize, 40_000] {
         let mb = FrameLayout::new(n).len() as f64 * 8.0 / 1e6;

@@ -10,7 +10,7 @@
 use std::io::Write;
 use std::time::{Duration, Instant};
 
-use cushion_stream::{FLAG_LAST, Subscriber};
+use cushion_stream::{FLAG_FAILED, FLAG_LAST, Subscriber};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let args: Vec<String> = std::env::args().skip(1).collect();
@@ -105,6 +105,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                     .collect();
                 println!("  probes at step {step}: {}", pairs.join(", "));
             }
+        }
+        if h.flags & FLAG_FAILED != 0 {
+            println!(
+                "monitor: the run failed at step {} (t = {:.4} s)",
+                h.step, h.time
+            );
         }
         if last || max_frames.is_some_and(|m| received >= m) {
             break;

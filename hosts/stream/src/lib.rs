@@ -229,6 +229,17 @@ fn ipc(what: &str) -> impl Fn(&dyn core::fmt::Debug) -> StreamError + '_ {
     move |e| StreamError::Ipc(format!("{what}: {e:?}"))
 }
 
+fn opening(stream: &str, part: &str, e: &dyn core::fmt::Debug) -> StreamError {
+    let text = format!("{e:?}");
+    if text.contains("IncompatibleTypes") || text.contains("IncompatibleOverflowBehavior") {
+        StreamError::Ipc(format!(
+            "stream `{stream}/{part}` exists with another frame layout or settings (a publisher or subscriber built from another Cushion version?): {text}"
+        ))
+    } else {
+        StreamError::Ipc(format!("opening `{stream}/{part}`: {text}"))
+    }
+}
+
 fn service_name(stream: &str, part: &str) -> Result<ServiceName, StreamError> {
     format!("{stream}/{part}")
         .as_str()
@@ -257,7 +268,7 @@ fn open_frames(node: &Node<ipc::Service>, stream: &str) -> Result<Frames, Stream
         .max_subscribers(MAX_SUBSCRIBERS)
         .enable_safe_overflow(true)
         .open_or_create()
-        .map_err(|e| ipc("opening the frames service")(&e))
+        .map_err(|e| opening(stream, "frames", &e))
 }
 
 fn open_probes(node: &Node<ipc::Service>, stream: &str) -> Result<Probes, StreamError> {
@@ -270,7 +281,7 @@ fn open_probes(node: &Node<ipc::Service>, stream: &str) -> Result<Probes, Stream
         .max_subscribers(MAX_SUBSCRIBERS)
         .enable_safe_overflow(true)
         .open_or_create()
-        .map_err(|e| ipc("opening the probes service")(&e))
+        .map_err(|e| opening(stream, "probes", &e))
 }
 
 /// Counts of a publisher.
