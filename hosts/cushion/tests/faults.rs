@@ -1,0 +1,122 @@
+//! Kernel faults are errors, not crashes (the robustness issue): each fault is injected through
+//! the scene, and the host stops cleanly, writes a final frame marked failed and the summary
+//! with the error, and exits 1.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn scratch(name: &str) -> PathBuf {
+    let d = Path::new(env!("CARGO_TARGET_TMPDIR")).join(name);
+    let _ = std::fs::remove_dir_all(&d);
+    d
+}
+
+/// Run `scene` with `sets`; check the clean failure and that the error says `needle`.
+fn fault(name: &str, scene: &str, sets: &[&str], needle: &str) {
+    let out = scratch(&format!("fault_{name}"));
+    let mut args = vec!["run", scene, "--out", out.to_str().expect("path")];
+    for s in sets {
+        args.extend(["--set", s]);
+    }
+    let o = Command::new(env!("CARGO_BIN_EXE_cushion"))
+        .args(&args)
+        .output()
+        .expect("cushion runs");
+    let text = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{name}: {text}");
+    assert!(text.contains(needle), "{name}: `{needle}` not in {text}");
+    let summary: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(out.join("summary.json")).expect("summary written"),
+    )
+    .expect("summary is JSON");
+    assert_eq!(summary["status"], "failed", "{name}");
+    assert!(
+        summary["error"].as_str().expect("error").contains(needle),
+        "{name}"
+    );
+    let pvd = std::fs::read_to_string(out.join("frames.pvd")).expect("frames.pvd");
+    let last = pvd
+        .lines()
+        .filter(|l| l.contains("<DataSet"))
+        .last()
+        .expect("a frame");
+    assert!(
+        last.contains("_failed.vtp"),
+        "{name}: the last frame is marked failed"
+    );
+    let file = last
+        .split("file=\"")
+        .nth(1)
+        .and_then(|s| s.split('"').next())
+        .expect("file");
+    let vtp = std::fs::read_to_string(out.join(file)).expect("failed frame");
+    assert!(
+        vtp.contains("Name=\"failed\" NumberOfTuples=\"1\" format=\"ascii\">1<"),
+        "{name}"
+    );
+    println!("{name}: {}", summary["error"]);
+}
+
+#[test]
+fn neighbour_list_overflow() {
+    fault(
+        "neighbours",
+        "two-layer-box",
+        &["numerics.max_neighbours=8", "end_time=0.05"],
+        "neighbours; its row holds 8",
+    );
+}
+
+#[test]
+fn solver_non_convergence() {
+    fault(
+        "solver",
+        "two-layer-box",
+        &["solver.max_iterations=1", "end_time=0.05"],
+        "did not converge",
+    );
+}
+
+#[test]
+fn non_finite_state_names_the_particle() {
+    fault(
+        "non_finite",
+        "two-layer-box",
+        &["phases.0.viscosity=1e308", "end_time=0.05"],
+        "particle 0 has a non-finite position",
+    );
+}
+
+#[test]
+fn particle_leaving_the_domain() {
+    fault(
+        "domain",
+        "hydrostatic",
+        &[
+            "gravity=[0.0, 2000.0]",
+            "numerics.max_speed=1e9",
+            "end_time=0.5",
+        ],
+        "outside the neighbour-search domain",
+    );
+}
+
+#[test]
+fn plugin_error_surfaces() {
+    fault(
+        "plugin",
+        "injection-1d",
+        &["walls.motions.0.law.velocity=1000", "end_time=0.05"],
+        "boundary plugin `mirror-points`: a particle is behind a wall",
+    );
+}
+
+#[test]
+fn runaway_particle() {
+    fault(
+        "runaway",
+        "injection-1d",
+        &["numerics.max_speed=0.01", "end_time=0.05"],
+        "above max_speed",
+    );
+}
