@@ -37,8 +37,7 @@ fn fault(name: &str, scene: &str, sets: &[&str], needle: &str) {
     let pvd = std::fs::read_to_string(out.join("frames.pvd")).expect("frames.pvd");
     let last = pvd
         .lines()
-        .filter(|l| l.contains("<DataSet"))
-        .last()
+        .rfind(|l| l.contains("<DataSet"))
         .expect("a frame");
     assert!(
         last.contains("_failed.vtp"),
