@@ -675,6 +675,9 @@ fn drive<const D: usize, S: LinearSolver, B: Boundary<D>>(
             while next_frame <= t + 1e-9 {
                 next_frame += frame_every;
             }
+            // The probes so far, with each frame: a killed run keeps them.
+            output::write_atomic(&ctx.out.join("probes.csv"), table.csv().as_bytes())?;
+            last_csv = Instant::now();
         }
         while next_snapshot < snapshots.len() && t >= snapshots[next_snapshot] - 1e-9 {
             let file = format!("snapshot_t{:.3}s.png", snapshots[next_snapshot]);

@@ -119,3 +119,83 @@ fn runaway_particle() {
         "above max_speed",
     );
 }
+
+#[test]
+fn sigkill_mid_run_leaves_every_written_file_complete() {
+    let out = scratch("sigkill");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_cushion"))
+        .args(["run", "dam-break-1p", "--out", out.to_str().expect("path")])
+        .args([
+            "--set",
+            "output.frame_every=0.01",
+            "--set",
+            "output.snapshots=[0.05, 0.1]",
+        ])
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .expect("cushion runs");
+    // Kill it (no chance to clean up) once it has written a few frames and a snapshot.
+    let t0 = std::time::Instant::now();
+    while !out.join("snapshot_t0.100s.png").exists() && t0.elapsed().as_secs() < 120 {
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    std::thread::sleep(std::time::Duration::from_millis(150));
+    child.kill().expect("SIGKILL");
+    let _ = child.wait();
+    // Every output file (not a `.partial` temporary) is complete.
+    let mut checked = 0;
+    let mut files: Vec<PathBuf> = std::fs::read_dir(&out)
+        .expect("out")
+        .map(|e| e.expect("e").path())
+        .collect();
+    files.extend(
+        std::fs::read_dir(out.join("frames"))
+            .expect("frames")
+            .map(|e| e.expect("e").path()),
+    );
+    for f in files.iter().filter(|f| f.is_file()) {
+        let name = f.file_name().expect("name").to_string_lossy().to_string();
+        if name.contains(".partial") {
+            continue;
+        }
+        let bytes = std::fs::read(f).expect("readable");
+        if name.ends_with(".vtp") || name.ends_with(".pvd") {
+            let text = String::from_utf8(bytes).expect("utf-8");
+            assert!(text.trim_end().ends_with("</VTKFile>"), "{name} is cut");
+        } else if name.ends_with(".png") {
+            assert_eq!(&bytes[1..4], b"PNG", "{name}");
+            assert_eq!(
+                &bytes[bytes.len() - 8..bytes.len() - 4],
+                b"IEND",
+                "{name} is cut"
+            );
+        } else if name == "probes.csv" {
+            let text = String::from_utf8(bytes).expect("utf-8");
+            let columns = text.lines().next().expect("header").split(',').count();
+            assert!(text.ends_with('\n'), "probes.csv is cut");
+            for line in text.lines().skip(1) {
+                assert_eq!(line.split(',').count(), columns, "probes.csv line {line}");
+            }
+        } else if name.ends_with(".toml") {
+            let text = String::from_utf8(bytes).expect("utf-8");
+            cushion::scene::Scene::parse(&text).expect("scene.toml parses");
+        }
+        checked += 1;
+    }
+    // Every frame the index lists exists.
+    let pvd = std::fs::read_to_string(out.join("frames.pvd")).expect("pvd");
+    for file in pvd
+        .split("file=\"")
+        .skip(1)
+        .map(|s| s.split('"').next().expect("f"))
+    {
+        assert!(out.join(file).is_file(), "{file} listed but missing");
+    }
+    assert!(
+        out.join("probes.csv").is_file(),
+        "the probes so far are kept"
+    );
+    println!("{checked} files complete after SIGKILL");
+    assert!(checked >= 5);
+}
