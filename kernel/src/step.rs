@@ -233,6 +233,35 @@ impl From<PluginError> for StepError {
     }
 }
 
+/// The state that carries from one step to the next ([`Simulation::state`],
+/// [`Simulation::restore`]): time, step count, the one-time initialisation (masses, n₀), and
+/// the fluid particles' fields. Everything else is rebuilt every step.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct StepState<'s, const D: usize> {
+    /// Simulated time (s).
+    pub time: f64,
+    /// Steps taken.
+    pub steps: u64,
+    /// Whether the masses and n₀ have been set (after the first step).
+    pub initialised: bool,
+    /// n₀.
+    pub reference_number_density: f64,
+    /// Positions (m).
+    pub position: &'s [Vector<D>],
+    /// Velocities (m/s).
+    pub velocity: &'s [Vector<D>],
+    /// Gauge pressures (Pa).
+    pub pressure: &'s [f64],
+    /// Masses (Eq. 7).
+    pub mass: &'s [f64],
+    /// Number densities.
+    pub number_density: &'s [f64],
+    /// Flags.
+    pub flags: &'s [ParticleFlags],
+    /// `∇p/ρ` of the last corrector (for `pressure_theta` < 1).
+    pub old_gradient: &'s [Vector<D>],
+}
+
 /// Scratch of the step, one entry per fluid particle unless said otherwise.
 #[derive(Debug)]
 pub struct WorkBuffers<'a, const D: usize> {
@@ -420,6 +449,68 @@ impl<'a, const D: usize, S: LinearSolver> Simulation<'a, D, S> {
     /// The largest initial number density (an interior particle's n₀), after the first step.
     pub fn reference_number_density(&self) -> f64 {
         self.reference_number_density
+    }
+
+    /// Everything that carries from one step to the next, for a checkpoint: restoring it into
+    /// a simulation built the same way continues the run bit for bit.
+    pub fn state(&self) -> StepState<'_, D> {
+        let n = self.particles.len();
+        StepState {
+            time: self.time,
+            steps: self.steps,
+            initialised: self.initialised,
+            reference_number_density: self.reference_number_density,
+            position: self.particles.position(),
+            velocity: self.particles.velocity(),
+            pressure: self.particles.pressure(),
+            mass: self.particles.mass(),
+            number_density: self.particles.number_density(),
+            flags: self.particles.flags(),
+            old_gradient: &self.work.old_gradient[..n],
+        }
+    }
+
+    /// Restore a [`StepState`] taken from a simulation with the same settings, particles
+    /// (count, phases, rest densities) and buffers.
+    pub fn restore(&mut self, state: &StepState<'_, D>) -> Result<(), KernelError> {
+        let n = self.particles.len();
+        for (buffer, len) in [
+            ("state.position", state.position.len()),
+            ("state.velocity", state.velocity.len()),
+            ("state.pressure", state.pressure.len()),
+            ("state.mass", state.mass.len()),
+            ("state.number_density", state.number_density.len()),
+            ("state.flags", state.flags.len()),
+            ("state.old_gradient", state.old_gradient.len()),
+        ] {
+            if len != n {
+                return Err(KernelError::BufferLength {
+                    buffer,
+                    len,
+                    needed: n,
+                });
+            }
+        }
+        self.particles
+            .position_mut()
+            .copy_from_slice(state.position);
+        self.particles
+            .velocity_mut()
+            .copy_from_slice(state.velocity);
+        self.particles
+            .pressure_mut()
+            .copy_from_slice(state.pressure);
+        self.particles.mass_mut().copy_from_slice(state.mass);
+        self.particles
+            .number_density_mut()
+            .copy_from_slice(state.number_density);
+        self.particles.flags_mut().copy_from_slice(state.flags);
+        self.work.old_gradient[..n].copy_from_slice(state.old_gradient);
+        self.time = state.time;
+        self.steps = state.steps;
+        self.initialised = state.initialised;
+        self.reference_number_density = state.reference_number_density;
+        Ok(())
     }
 
     fn effects(&self) -> Effects {

@@ -57,6 +57,24 @@ enum Command {
         /// With --publish: a particle frame every K steps (probes every step).
         #[arg(long, value_name = "K", default_value_t = 1)]
         publish_every: u64,
+        /// Write a restartable `checkpoint.json` (atomically) every T simulated seconds.
+        #[arg(long, value_name = "T")]
+        checkpoint_every: Option<f64>,
+    },
+    /// Continue a run from its checkpoint; with the same settings it reproduces the
+    /// uninterrupted run bit for bit (`--set end_time=…` runs it further).
+    Resume {
+        /// The `checkpoint.json` a run wrote.
+        checkpoint: PathBuf,
+        /// Output folder (default: the checkpoint's folder, continuing its outputs).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Override a field of the checkpoint's scene (e.g. `end_time=2`).
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        set: Vec<String>,
+        /// Write checkpoints every T simulated seconds.
+        #[arg(long, value_name = "T")]
+        checkpoint_every: Option<f64>,
     },
     /// List the built-in scenes.
     Scenes,
@@ -187,11 +205,58 @@ fn execute(command: Command) -> Result<(), Failure> {
             println!("layout: {}", file.display());
             Ok(())
         }
+        Command::Resume {
+            checkpoint,
+            out,
+            set,
+            checkpoint_every,
+        } => {
+            let text = std::fs::read_to_string(&checkpoint).map_err(|e| {
+                Failure::input(format!("cannot read {}: {e}", checkpoint.display()))
+            })?;
+            let c: run::Checkpoint = serde_json::from_str(&text).map_err(|e| {
+                Failure::input(format!("{} is not a checkpoint: {e}", checkpoint.display()))
+            })?;
+            if c.format != run::CHECKPOINT_FORMAT {
+                return Err(Failure::input(format!(
+                    "checkpoint format {} (this cushion reads {})",
+                    c.format,
+                    run::CHECKPOINT_FORMAT
+                )));
+            }
+            let s = Scene::parse_with(&c.scene, &set)
+                .map_err(|e| Failure::input(format!("checkpoint scene: {e}")))?;
+            let problems = s.validate();
+            if let Some(p) = problems.first() {
+                return Err(Failure::input(format!("checkpoint scene: {p}")));
+            }
+            let out = out.unwrap_or_else(|| {
+                checkpoint
+                    .parent()
+                    .map_or_else(|| PathBuf::from("."), std::path::Path::to_path_buf)
+            });
+            let _ = ctrlc::set_handler(|| STOP.store(true, Ordering::Relaxed));
+            eprintln!(
+                "resuming {} at t = {} s (step {}), output in {}",
+                c.origin,
+                c.time,
+                c.steps,
+                out.display()
+            );
+            let origin = c.origin.clone();
+            let opts = run::RunOptions {
+                publish: None,
+                checkpoint_every,
+                resume: Some(c),
+            };
+            finish(run::run_with(&s, &origin, &out, &opts)?)
+        }
         Command::Run {
             scene,
             out,
             publish,
             publish_every,
+            checkpoint_every,
         } => {
             let (s, origin) = load(&scene)?;
             let out = out.unwrap_or_else(|| run::default_out(&s));
@@ -206,17 +271,26 @@ fn execute(command: Command) -> Result<(), Failure> {
                 stream,
                 every: publish_every,
             });
-            match run::run_with(&s, &origin, &out, publish.as_ref())? {
-                run::Outcome::Completed => Ok(()),
-                run::Outcome::Interrupted => Err(Failure {
-                    message: "interrupted: outputs so far are kept".into(),
-                    code: 130,
-                }),
-                run::Outcome::Failed(e) => Err(Failure::run(format!(
-                    "the run failed: {e} (a final frame marked failed and the summary are written)"
-                ))),
-            }
+            let opts = run::RunOptions {
+                publish,
+                checkpoint_every,
+                resume: None,
+            };
+            finish(run::run_with(&s, &origin, &out, &opts)?)
         }
+    }
+}
+
+fn finish(outcome: run::Outcome) -> Result<(), Failure> {
+    match outcome {
+        run::Outcome::Completed => Ok(()),
+        run::Outcome::Interrupted => Err(Failure {
+            message: "interrupted: outputs so far are kept".into(),
+            code: 130,
+        }),
+        run::Outcome::Failed(e) => Err(Failure::run(format!(
+            "the run failed: {e} (a final frame marked failed and the summary are written)"
+        ))),
     }
 }
 

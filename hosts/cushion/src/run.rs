@@ -44,15 +44,71 @@ pub struct Publish {
 
 /// Run `scene`, writing into `out`. `origin` says where the scene came from (summary).
 pub fn run(scene: &Scene, origin: &str, out: &Path) -> Result<Outcome, Failure> {
-    run_with(scene, origin, out, None)
+    run_with(scene, origin, out, &RunOptions::default())
 }
 
-/// [`run`], publishing the run live when `publish` is given.
+/// How a run is carried out besides its scene.
+#[derive(Debug, Default)]
+pub struct RunOptions {
+    /// Publish live (`--publish`).
+    pub publish: Option<Publish>,
+    /// Write a restartable checkpoint every this many simulated seconds.
+    pub checkpoint_every: Option<f64>,
+    /// Continue from this checkpoint instead of the scene's initial state.
+    pub resume: Option<Checkpoint>,
+}
+
+/// A restartable state (`checkpoint.json`): the scene as run, the kernel's step state and the
+/// host's output state. Floats are written to round-trip exactly.
+#[derive(Debug, Clone, PartialEq, Serialize, serde::Deserialize)]
+pub struct Checkpoint {
+    /// Format version.
+    pub format: u32,
+    /// The scene as run (TOML).
+    pub scene: String,
+    /// Where the scene came from.
+    pub origin: String,
+    /// Simulated time (s).
+    pub time: f64,
+    /// Steps taken.
+    pub steps: u64,
+    /// Kernel: masses and n₀ set.
+    pub initialised: bool,
+    /// Kernel: n₀.
+    pub reference_number_density: f64,
+    /// Positions, D per particle.
+    pub position: Vec<f64>,
+    /// Velocities, D per particle.
+    pub velocity: Vec<f64>,
+    /// Gauge pressures.
+    pub pressure: Vec<f64>,
+    /// Masses.
+    pub mass: Vec<f64>,
+    /// Number densities.
+    pub number_density: Vec<f64>,
+    /// Flags.
+    pub flags: Vec<u8>,
+    /// Last corrector's ∇p/ρ, D per particle.
+    pub old_gradient: Vec<f64>,
+    /// Probe rows so far.
+    pub probe_rows: Vec<(f64, Vec<f64>)>,
+    /// Frames so far (time, file).
+    pub frames: Vec<(f64, String)>,
+    /// Time of the next frame.
+    pub next_frame: f64,
+    /// Snapshots taken so far.
+    pub snapshots_taken: usize,
+}
+
+/// Checkpoint format version.
+pub const CHECKPOINT_FORMAT: u32 = 1;
+
+/// [`run`] with options: live publishing, checkpoints, resuming.
 pub fn run_with(
     scene: &Scene,
     origin: &str,
     out: &Path,
-    publish: Option<&Publish>,
+    opts: &RunOptions,
 ) -> Result<Outcome, Failure> {
     output::ensure_dir(out)?;
     output::ensure_dir(&out.join("frames"))?;
@@ -60,25 +116,11 @@ pub fn run_with(
     match scene.dimension {
         1 => {
             let plugins = build::plugins_1d(scene).map_err(Failure::input)?;
-            with_solver(
-                scene,
-                origin,
-                out,
-                publish,
-                build::setup::<1>(scene),
-                plugins,
-            )
+            with_solver(scene, origin, out, opts, build::setup::<1>(scene), plugins)
         }
         _ => {
             let plugins = build::plugins_2d(scene).map_err(Failure::input)?;
-            with_solver(
-                scene,
-                origin,
-                out,
-                publish,
-                build::setup::<2>(scene),
-                plugins,
-            )
+            with_solver(scene, origin, out, opts, build::setup::<2>(scene), plugins)
         }
     }
 }
@@ -87,7 +129,7 @@ fn with_solver<const D: usize, B: Boundary<D>>(
     scene: &Scene,
     origin: &str,
     out: &Path,
-    publish: Option<&Publish>,
+    opts: &RunOptions,
     setup: Setup<D>,
     plugins: B,
 ) -> Result<Outcome, Failure> {
@@ -108,7 +150,9 @@ fn with_solver<const D: usize, B: Boundary<D>>(
         scene,
         origin,
         out,
-        publish,
+        publish: opts.publish.as_ref(),
+        checkpoint_every: opts.checkpoint_every,
+        resume: opts.resume.as_ref(),
     };
     match scene.solver.kind {
         SolverKind::BicgstabIlu0 | SolverKind::BicgstabJacobi => {
@@ -140,6 +184,82 @@ struct Context<'a> {
     origin: &'a str,
     out: &'a Path,
     publish: Option<&'a Publish>,
+    checkpoint_every: Option<f64>,
+    resume: Option<&'a Checkpoint>,
+}
+
+fn flatten<const D: usize>(v: &[cushion_kernel::Vector<D>]) -> Vec<f64> {
+    v.iter().flat_map(|x| x.iter().copied()).collect()
+}
+
+fn unflatten<const D: usize>(v: &[f64]) -> Vec<cushion_kernel::Vector<D>> {
+    v.chunks_exact(D)
+        .map(cushion_kernel::Vector::<D>::from_column_slice)
+        .collect()
+}
+
+fn checkpoint<const D: usize, S: LinearSolver>(
+    ctx: &Context<'_>,
+    sim: &Simulation<'_, D, S>,
+    rows: &[(f64, Vec<f64>)],
+    frames: &[(f64, String)],
+    next_frame: f64,
+    snapshots_taken: usize,
+) -> Result<(), Failure> {
+    let st = sim.state();
+    let c = Checkpoint {
+        format: CHECKPOINT_FORMAT,
+        scene: ctx.scene.to_toml(),
+        origin: ctx.origin.to_string(),
+        time: st.time,
+        steps: st.steps,
+        initialised: st.initialised,
+        reference_number_density: st.reference_number_density,
+        position: flatten(st.position),
+        velocity: flatten(st.velocity),
+        pressure: st.pressure.to_vec(),
+        mass: st.mass.to_vec(),
+        number_density: st.number_density.to_vec(),
+        flags: st.flags.iter().map(|f| f.0).collect(),
+        old_gradient: flatten(st.old_gradient),
+        probe_rows: rows.to_vec(),
+        frames: frames.to_vec(),
+        next_frame,
+        snapshots_taken,
+    };
+    let json = serde_json::to_string(&c)
+        .map_err(|e| Failure::run(format!("cannot encode the checkpoint: {e}")))?;
+    output::write_atomic(&ctx.out.join("checkpoint.json"), json.as_bytes())
+}
+
+fn restore<const D: usize, S: LinearSolver>(
+    sim: &mut Simulation<'_, D, S>,
+    c: &Checkpoint,
+) -> Result<(), Failure> {
+    let flags: Vec<ParticleFlags> = c.flags.iter().map(|&f| ParticleFlags(f)).collect();
+    let (position, velocity, old_gradient) = (
+        unflatten::<D>(&c.position),
+        unflatten::<D>(&c.velocity),
+        unflatten::<D>(&c.old_gradient),
+    );
+    let state = cushion_kernel::step::StepState {
+        time: c.time,
+        steps: c.steps,
+        initialised: c.initialised,
+        reference_number_density: c.reference_number_density,
+        position: &position,
+        velocity: &velocity,
+        pressure: &c.pressure,
+        mass: &c.mass,
+        number_density: &c.number_density,
+        flags: &flags,
+        old_gradient: &old_gradient,
+    };
+    sim.restore(&state).map_err(|e| {
+        Failure::input(format!(
+            "the checkpoint does not fit its scene (particles or dimension differ): {e}"
+        ))
+    })
 }
 
 /// The live stream of a run, when it publishes.
@@ -613,10 +733,19 @@ fn drive<const D: usize, S: LinearSolver, B: Boundary<D>>(
     let mut outcome = Outcome::Completed;
     let mut last_csv = Instant::now();
     let take_frames = frame_every > 0.0;
-    if take_frames {
+    if let Some(c) = ctx.resume {
+        restore(&mut sim, c)?;
+        table.rows = c.probe_rows.clone();
+        writer.frames = c.frames.clone();
+        next_frame = c.next_frame;
+        next_snapshot = c.snapshots_taken;
+    } else if take_frames {
         writer.frame(&sim, false)?;
         next_frame += frame_every;
     }
+    let mut next_checkpoint = ctx
+        .checkpoint_every
+        .map(|dt| (sim.time() / dt).floor() * dt + dt);
     #[cfg(feature = "stream")]
     let mut live = match ctx.publish {
         Some(p) => Some(Live::new(p, sim.particles().len(), &table.names)?),
@@ -683,6 +812,19 @@ fn drive<const D: usize, S: LinearSolver, B: Boundary<D>>(
             let file = format!("snapshot_t{:.3}s.png", snapshots[next_snapshot]);
             writer.snapshot(scene, &sim, &file)?;
             next_snapshot += 1;
+        }
+        if let (Some(every), Some(at)) = (ctx.checkpoint_every, next_checkpoint)
+            && t >= at - 1e-9
+        {
+            checkpoint(
+                ctx,
+                &sim,
+                &table.rows,
+                &writer.frames,
+                next_frame,
+                next_snapshot,
+            )?;
+            next_checkpoint = Some((t / every).floor() * every + every);
         }
         // Keep the probe file current on long runs (rewritten atomically).
         if last_csv.elapsed().as_secs_f64() > 30.0 {
