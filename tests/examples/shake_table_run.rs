@@ -25,25 +25,7 @@ fn main() {
     };
     match slosh::compare_frames(&s) {
         Ok(c) => {
-            for (name, r) in [("lab", &c.lab), ("tank", &c.tank)] {
-                println!(
-                    "{name} frame: {} particles, {} steps, {:.2} ms/step, escaped {}",
-                    r.particles,
-                    r.stats.steps,
-                    r.stats.ms_per_step(),
-                    r.escaped
-                );
-            }
-            println!(
-                "0.05 s means: peak {:.1} Pa, swing {:.1} Pa, largest difference {:.1} Pa = {:.2} % of the peak ({:.1} % of the swing); step by step: largest {:.1} Pa, RMS {:.1} Pa",
-                c.peak,
-                c.swing,
-                c.max_difference,
-                100.0 * c.max_difference / c.peak,
-                100.0 * c.max_difference / c.swing,
-                c.max_raw_difference,
-                c.rms_difference
-            );
+            println!("{}", c.report());
             let mut csv = String::from("t,lab,tank\n");
             for (x, y) in c.lab.pressure.iter().zip(&c.tank.pressure) {
                 csv.push_str(&format!("{},{},{}\n", y.0, x.1, y.1));

@@ -185,6 +185,34 @@ pub struct ShakeComparison {
     pub rms_difference: f64,
 }
 
+impl ShakeComparison {
+    /// The comparison in a few lines: each run's particles, steps, cost and escapes, then the
+    /// window-mean difference against the peak and the step-by-step one.
+    pub fn report(&self) -> String {
+        let mut s = String::new();
+        for (name, r) in [("lab", &self.lab), ("tank", &self.tank)] {
+            s.push_str(&format!(
+                "{name} frame: {} particles, {} steps, {:.2} ms/step, escaped {}\n",
+                r.particles,
+                r.stats.steps,
+                r.stats.ms_per_step(),
+                r.escaped
+            ));
+        }
+        s.push_str(&format!(
+            "0.05 s means: peak {:.1} Pa, swing {:.1} Pa, largest difference {:.1} Pa = {:.2} % of the peak ({:.1} % of the swing); step by step: largest {:.1} Pa, RMS {:.1} Pa",
+            self.peak,
+            self.swing,
+            self.max_difference,
+            100.0 * self.max_difference / self.peak,
+            100.0 * self.max_difference / self.swing,
+            self.max_raw_difference,
+            self.rms_difference
+        ));
+        s
+    }
+}
+
 /// Means of `h` over consecutive windows of `window` s: (window start, mean).
 fn window_means(h: &[(f64, f64)], window: f64) -> Vec<(f64, f64)> {
     let mut out = Vec::new();

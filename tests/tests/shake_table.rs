@@ -11,24 +11,7 @@
 use cushion_cases::slosh::{self, ShakeComparison, ShakeSettings};
 
 fn report(c: &ShakeComparison) {
-    for (name, r) in [("lab", &c.lab), ("tank", &c.tank)] {
-        println!(
-            "{name} frame: {} particles, {} steps, {:.2} ms/step, escaped {}",
-            r.particles,
-            r.stats.steps,
-            r.stats.ms_per_step(),
-            r.escaped
-        );
-    }
-    println!(
-        "0.05 s means: peak {:.1} Pa, swing {:.1} Pa, largest difference {:.1} Pa = {:.2} % of the peak; step by step: largest {:.1} Pa, RMS {:.1} Pa",
-        c.peak,
-        c.swing,
-        c.max_difference,
-        100.0 * c.max_difference / c.peak,
-        c.max_raw_difference,
-        c.rms_difference
-    );
+    println!("{}", c.report());
     assert_eq!(
         c.lab.escaped + c.tank.escaped,
         0,
