@@ -320,6 +320,18 @@ impl<'a, const D: usize> Particles<'a, D> {
         Ok(i)
     }
 
+    /// Ghost `k` as pushed (its rule and position).
+    pub fn ghost(&self, k: usize) -> Ghost<D> {
+        Ghost {
+            position: self.b.position[self.len + k],
+            owner: self.g.owner[k],
+            velocity_map: self.g.velocity_map[k],
+            velocity_offset: self.g.velocity_offset[k],
+            pressure_offset: self.g.pressure_offset[k],
+            in_density: self.g.in_density[k],
+        }
+    }
+
     /// Recompute every ghost's velocity from its owner's by its rule.
     pub fn refresh_ghost_velocities(&mut self) {
         for k in 0..self.ghosts {

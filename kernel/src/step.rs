@@ -260,6 +260,10 @@ pub struct StepState<'s, const D: usize> {
     pub flags: &'s [ParticleFlags],
     /// `∇p/ρ` of the last corrector (for `pressure_theta` < 1).
     pub old_gradient: &'s [Vector<D>],
+    /// The predicted positions of the last step (its stencils were built there).
+    pub predicted: &'s [Vector<D>],
+    /// The operators' density per point (fluid then ghosts) of the last step.
+    pub density: &'s [f64],
 }
 
 /// Scratch of the step, one entry per fluid particle unless said otherwise.
@@ -281,6 +285,9 @@ pub struct WorkBuffers<'a, const D: usize> {
     /// Particle shifting: the concentration gradients (first `fluid` entries) and the shifts
     /// (the next `fluid`): twice the fluid capacity.
     pub shift: Slots<'a, Vector<D>>,
+    /// The predicted positions r* the last stencils were built at (for checkpoints: the next
+    /// step's predictor reads those stencils).
+    pub predicted: Slots<'a, Vector<D>>,
 }
 
 #[cfg(feature = "std")]
@@ -295,6 +302,7 @@ impl<const D: usize> WorkBuffers<'static, D> {
             column_slot: Slots::boxed(fluid, u32::MAX),
             shift: Slots::boxed(2 * fluid, Vector::<D>::zeros()),
             old_gradient: Slots::boxed(fluid, Vector::<D>::zeros()),
+            predicted: Slots::boxed(fluid, Vector::<D>::zeros()),
         }
     }
 }
@@ -341,6 +349,7 @@ impl<'a, const D: usize, S: LinearSolver> Simulation<'a, D, S> {
             ("work.column_slot", work.column_slot.len(), fluid_capacity),
             ("work.shift", work.shift.len(), 2 * fluid_capacity),
             ("work.old_gradient", work.old_gradient.len(), fluid_capacity),
+            ("work.predicted", work.predicted.len(), fluid_capacity),
             ("work.density", work.density.len(), particles.capacity()),
         ] {
             if len != needed {
@@ -467,12 +476,24 @@ impl<'a, const D: usize, S: LinearSolver> Simulation<'a, D, S> {
             number_density: self.particles.number_density(),
             flags: self.particles.flags(),
             old_gradient: &self.work.old_gradient[..n],
+            predicted: &self.work.predicted[..n],
+            density: &self.work.density[..self.particles.total()],
         }
     }
 
-    /// Restore a [`StepState`] taken from a simulation with the same settings, particles
-    /// (count, phases, rest densities) and buffers.
-    pub fn restore(&mut self, state: &StepState<'_, D>) -> Result<(), KernelError> {
+    /// The mirror particles of the last step (with [`Simulation::state`], for checkpoints).
+    pub fn ghosts(&self) -> impl Iterator<Item = crate::particles::Ghost<D>> + '_ {
+        (0..self.particles.ghost_count()).map(|k| self.particles.ghost(k))
+    }
+
+    /// Restore a [`StepState`] and the last step's mirror particles ([`Simulation::ghosts`])
+    /// taken from a simulation with the same settings, particles (count, phases, rest
+    /// densities) and buffers; the stencils are rebuilt where the last step built them.
+    pub fn restore(
+        &mut self,
+        state: &StepState<'_, D>,
+        ghosts: &[crate::particles::Ghost<D>],
+    ) -> Result<(), KernelError> {
         let n = self.particles.len();
         for (buffer, len) in [
             ("state.position", state.position.len()),
@@ -482,6 +503,7 @@ impl<'a, const D: usize, S: LinearSolver> Simulation<'a, D, S> {
             ("state.number_density", state.number_density.len()),
             ("state.flags", state.flags.len()),
             ("state.old_gradient", state.old_gradient.len()),
+            ("state.predicted", state.predicted.len()),
         ] {
             if len != n {
                 return Err(KernelError::BufferLength {
@@ -506,6 +528,30 @@ impl<'a, const D: usize, S: LinearSolver> Simulation<'a, D, S> {
             .copy_from_slice(state.number_density);
         self.particles.flags_mut().copy_from_slice(state.flags);
         self.work.old_gradient[..n].copy_from_slice(state.old_gradient);
+        self.work.predicted[..n].copy_from_slice(state.predicted);
+        if state.initialised {
+            // The last step's stencils: its ghosts at its predicted positions.
+            self.particles.clear_ghosts();
+            self.particles
+                .position_mut()
+                .copy_from_slice(state.predicted);
+            for g in ghosts {
+                self.particles.push_ghost(*g)?;
+            }
+            self.stencils()?;
+            self.particles
+                .position_mut()
+                .copy_from_slice(state.position);
+            let total = self.particles.total();
+            if state.density.len() != total {
+                return Err(KernelError::BufferLength {
+                    buffer: "state.density",
+                    len: state.density.len(),
+                    needed: total,
+                });
+            }
+            self.work.density[..total].copy_from_slice(state.density);
+        }
         self.time = state.time;
         self.steps = state.steps;
         self.initialised = state.initialised;
@@ -790,6 +836,8 @@ impl<'a, const D: usize, S: LinearSolver> Simulation<'a, D, S> {
 
         // 4. Neighbours and stencils at r*.
         report.stencils = self.stencils()?;
+        let n = self.particles.len();
+        self.work.predicted[..n].copy_from_slice(self.particles.position());
         lap(Stage::Stencils, clock, &mut report);
 
         // 5. Free surface.

@@ -90,6 +90,22 @@ pub struct Checkpoint {
     pub flags: Vec<u8>,
     /// Last corrector's ∇p/ρ, D per particle.
     pub old_gradient: Vec<f64>,
+    /// The last step's predicted positions, D per particle.
+    pub predicted: Vec<f64>,
+    /// The last step's operator densities, per point (fluid then ghosts).
+    pub density: Vec<f64>,
+    /// The last step's mirror particles: positions (D each).
+    pub ghost_position: Vec<f64>,
+    /// … owners.
+    pub ghost_owner: Vec<u32>,
+    /// … velocity maps (D × D each, column-major).
+    pub ghost_map: Vec<f64>,
+    /// … velocity offsets (D each).
+    pub ghost_offset: Vec<f64>,
+    /// … pressure offsets.
+    pub ghost_pressure: Vec<f64>,
+    /// … whether each counts in the density.
+    pub ghost_in_density: Vec<bool>,
     /// Probe rows so far.
     pub probe_rows: Vec<(f64, Vec<f64>)>,
     /// Frames so far (time, file).
@@ -207,6 +223,7 @@ fn checkpoint<const D: usize, S: LinearSolver>(
     snapshots_taken: usize,
 ) -> Result<(), Failure> {
     let st = sim.state();
+    let ghosts: Vec<cushion_kernel::particles::Ghost<D>> = sim.ghosts().collect();
     let c = Checkpoint {
         format: CHECKPOINT_FORMAT,
         scene: ctx.scene.to_toml(),
@@ -222,6 +239,23 @@ fn checkpoint<const D: usize, S: LinearSolver>(
         number_density: st.number_density.to_vec(),
         flags: st.flags.iter().map(|f| f.0).collect(),
         old_gradient: flatten(st.old_gradient),
+        predicted: flatten(st.predicted),
+        density: st.density.to_vec(),
+        ghost_position: ghosts
+            .iter()
+            .flat_map(|g| g.position.iter().copied().collect::<Vec<_>>())
+            .collect(),
+        ghost_owner: ghosts.iter().map(|g| g.owner).collect(),
+        ghost_map: ghosts
+            .iter()
+            .flat_map(|g| g.velocity_map.iter().copied().collect::<Vec<_>>())
+            .collect(),
+        ghost_offset: ghosts
+            .iter()
+            .flat_map(|g| g.velocity_offset.iter().copied().collect::<Vec<_>>())
+            .collect(),
+        ghost_pressure: ghosts.iter().map(|g| g.pressure_offset).collect(),
+        ghost_in_density: ghosts.iter().map(|g| g.in_density).collect(),
         probe_rows: rows.to_vec(),
         frames: frames.to_vec(),
         next_frame,
@@ -237,11 +271,38 @@ fn restore<const D: usize, S: LinearSolver>(
     c: &Checkpoint,
 ) -> Result<(), Failure> {
     let flags: Vec<ParticleFlags> = c.flags.iter().map(|&f| ParticleFlags(f)).collect();
-    let (position, velocity, old_gradient) = (
+    let (position, velocity, old_gradient, predicted) = (
         unflatten::<D>(&c.position),
         unflatten::<D>(&c.velocity),
         unflatten::<D>(&c.old_gradient),
+        unflatten::<D>(&c.predicted),
     );
+    let count = c.ghost_owner.len();
+    let bad = || Failure::input("the checkpoint's ghost arrays do not agree in length");
+    if c.ghost_position.len() != count * D
+        || c.ghost_map.len() != count * D * D
+        || c.ghost_offset.len() != count * D
+        || c.ghost_pressure.len() != count
+        || c.ghost_in_density.len() != count
+    {
+        return Err(bad());
+    }
+    let ghosts: Vec<cushion_kernel::particles::Ghost<D>> = (0..count)
+        .map(|k| cushion_kernel::particles::Ghost {
+            position: cushion_kernel::Vector::<D>::from_column_slice(
+                &c.ghost_position[k * D..(k + 1) * D],
+            ),
+            owner: c.ghost_owner[k],
+            velocity_map: cushion_kernel::Matrix::<D>::from_column_slice(
+                &c.ghost_map[k * D * D..(k + 1) * D * D],
+            ),
+            velocity_offset: cushion_kernel::Vector::<D>::from_column_slice(
+                &c.ghost_offset[k * D..(k + 1) * D],
+            ),
+            pressure_offset: c.ghost_pressure[k],
+            in_density: c.ghost_in_density[k],
+        })
+        .collect();
     let state = cushion_kernel::step::StepState {
         time: c.time,
         steps: c.steps,
@@ -254,8 +315,10 @@ fn restore<const D: usize, S: LinearSolver>(
         number_density: &c.number_density,
         flags: &flags,
         old_gradient: &old_gradient,
+        predicted: &predicted,
+        density: &c.density,
     };
-    sim.restore(&state).map_err(|e| {
+    sim.restore(&state, &ghosts).map_err(|e| {
         Failure::input(format!(
             "the checkpoint does not fit its scene (particles or dimension differ): {e}"
         ))

@@ -1,13 +1,8 @@
 //! Checkpoint and resume (the robustness issue): a run writes `checkpoint.json` atomically; a
-//! resumed run continues from it (same step count, the probe history before the checkpoint
-//! kept) to the end.
-//!
-//! KNOWN SHORTFALL: the resumed run is not bit-identical to the uninterrupted one. The
-//! predictor's viscous term reads the previous step's GFD stencils (built at that step's
-//! predicted positions, with its mirror particles), which the checkpoint does not hold; the
-//! first resumed step then differs at the solver-tolerance level (pressure 1e-6 relative) and
-//! the dam break's water front is 4e-4 relative off after 200 more steps. The test prints the
-//! gap and does not claim bit identity.
+//! resumed run continues from it and reproduces the uninterrupted run bit for bit (every probe
+//! value and the final ParaView frame byte for byte). The checkpoint holds the kernel's step
+//! state and the last step's predicted positions, mirror particles and densities, from which
+//! the stencils the next predictor reads are rebuilt.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -78,15 +73,62 @@ fn resume_continues_a_run_from_its_checkpoint() {
         &b[..at],
         "the history before the checkpoint is kept"
     );
-    let gap = a
-        .iter()
-        .zip(&b)
-        .flat_map(|(x, y)| x.iter().zip(y).skip(1))
-        .map(|(u, v)| (u - v).abs() / u.abs().max(v.abs()).max(1e-300))
-        .fold(0.0, f64::max);
+    assert_eq!(a, b, "probes bit for bit");
+    let last = |d: &Path| {
+        let mut files: Vec<PathBuf> = std::fs::read_dir(d.join("frames"))
+            .expect("frames")
+            .map(|e| e.expect("e").path())
+            .collect();
+        files.sort();
+        std::fs::read(files.last().expect("a frame")).expect("frame")
+    };
+    assert_eq!(last(&whole), last(&part), "the final frame byte for byte");
     println!(
-        "resumed at step {at}: {} and {} probe rows; largest relative probe difference to the uninterrupted run {gap:.2e} (not bit-identical, see the module doc)",
-        a.len(),
+        "resumed at step {at}: {} probe rows and the final frame identical to the uninterrupted run",
         b.len()
     );
+}
+
+#[test]
+fn resume_is_bit_identical_for_compressed_air() {
+    let (whole, part) = (scratch("ck2_whole"), scratch("ck2_part"));
+    let p = |d: &Path| d.to_str().expect("path").to_string();
+    let quiet = ["--set", "output.snapshots=[]"];
+    cushion(
+        &[
+            &[
+                "run",
+                "injection-1d",
+                "--set",
+                "end_time=0.3",
+                "--out",
+                &p(&whole),
+            ][..],
+            &quiet,
+        ]
+        .concat(),
+    );
+    cushion(
+        &[
+            &[
+                "run",
+                "injection-1d",
+                "--set",
+                "end_time=0.15",
+                "--checkpoint-every",
+                "0.1",
+                "--out",
+                &p(&part),
+            ][..],
+            &quiet,
+        ]
+        .concat(),
+    );
+    cushion(&[
+        "resume",
+        &p(&part.join("checkpoint.json")),
+        "--set",
+        "end_time=0.3",
+    ]);
+    assert_eq!(rows(&whole), rows(&part), "probes bit for bit");
 }
