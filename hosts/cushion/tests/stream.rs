@@ -178,3 +178,26 @@ fn a_second_publisher_on_the_same_name_is_refused() {
     let o = first.wait_with_output().expect("first ends");
     assert!(o.status.success());
 }
+
+#[test]
+fn a_publisher_killed_with_sigkill_leaves_no_stale_service_in_the_way() {
+    let stream = stream_name("stale");
+    let (a, b) = (scratch("stream_stale_a"), scratch("stream_stale_b"));
+    let mut first = publisher(&stream, &a, &["--set", "end_time=2.0"]);
+    let t0 = Instant::now();
+    while !a.join("frames.pvd").exists() && t0.elapsed() < Duration::from_secs(30) {
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    std::thread::sleep(Duration::from_millis(300));
+    first.kill().expect("SIGKILL the publisher");
+    let _ = first.wait();
+    // Its shared memory is left behind; a new publisher on the same name cleans it and runs.
+    let o = publisher(&stream, &b, &["--set", "end_time=0.02"])
+        .wait_with_output()
+        .expect("second publisher ends");
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(b.join("summary.json")).expect("summary"))
+            .expect("json");
+    assert_eq!(summary["stream"]["frames_published"], 20);
+}
