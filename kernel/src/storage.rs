@@ -209,3 +209,52 @@ impl<const D: usize, const N: usize, const P: usize, const K: usize, const E: us
         )
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn water(n: usize) -> impl Iterator<Item = NewParticle<2>> {
+        (0..n).map(|k| NewParticle {
+            position: Vector::<2>::new(0.01 * k as f64, 0.0),
+            velocity: Vector::<2>::zeros(),
+            phase: PhaseId::WATER,
+            rest_density: 1000.0,
+        })
+    }
+
+    #[test]
+    fn more_particles_than_the_storage_holds_is_a_typed_error() {
+        let mut s = Storage::<2, 4, 12, 8, 9, 64>::new();
+        let domain = Aabb::new(Vector::<2>::repeat(-0.1), Vector::<2>::repeat(0.2));
+        let settings = StepSettings::water(0.01, Vector::<2>::zeros(), 1e-3);
+        let r = s.simulation(
+            settings,
+            water(5),
+            domain,
+            SolverSettings::default(),
+            Preconditioner::Ilu0,
+        );
+        assert!(
+            matches!(r, Err(KernelError::CapacityExceeded { .. })),
+            "{:?}",
+            r.err()
+        );
+    }
+
+    #[test]
+    fn inconsistent_sizes_are_refused() {
+        // E must be K + 1.
+        let mut s = Storage::<2, 4, 12, 8, 8, 64>::new();
+        let domain = Aabb::new(Vector::<2>::repeat(-0.1), Vector::<2>::repeat(0.2));
+        let settings = StepSettings::water(0.01, Vector::<2>::zeros(), 1e-3);
+        let r = s.simulation(
+            settings,
+            water(2),
+            domain,
+            SolverSettings::default(),
+            Preconditioner::Ilu0,
+        );
+        assert!(matches!(r, Err(KernelError::BufferLength { .. })));
+    }
+}
