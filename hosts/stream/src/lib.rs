@@ -284,19 +284,48 @@ fn open_probes(node: &Node<ipc::Service>, stream: &str) -> Result<Probes, Stream
         .map_err(|e| opening(stream, "probes", &e))
 }
 
+/// The node and services of one stream, as both sides open them.
+struct Opened {
+    node: Node<ipc::Service>,
+    frames: Frames,
+    probes: Probes,
+    event: iceoryx2::service::port_factory::event::PortFactory<ipc::Service>,
+}
+
+fn open(stream: &str) -> Result<Opened, StreamError> {
+    quiet();
+    let node = NodeBuilder::new()
+        .create::<ipc::Service>()
+        .map_err(|e| ipc("creating the node")(&e))?;
+    let frames = open_frames(&node, stream)?;
+    let probes = open_probes(&node, stream)?;
+    let event = node
+        .service_builder(&service_name(stream, "frames")?)
+        .event()
+        .open_or_create()
+        .map_err(|e| ipc("opening the event service")(&e))?;
+    Ok(Opened {
+        node,
+        frames,
+        probes,
+        event,
+    })
+}
+
 /// Counts of a publisher.
 #[derive(Debug, Default, Clone, Copy, PartialEq, Eq)]
 pub struct PublishStats {
     /// Frames published.
     pub frames: u64,
-    /// Frames that reached no subscriber (none attached, or every queue full of unread
-    /// frames is counted by the subscribers instead: see the loss policy).
+    /// Frames that reached no subscriber (none attached). Frames a subscriber attached but too
+    /// slow loses are counted by that subscriber (see the loss policy).
     pub unreceived: u64,
 }
 
 /// The publishing side: one per run.
 pub struct Publisher {
-    node: Node<ipc::Service>,
+    // The node owns the ports; it lives as long as the publisher.
+    _node: Node<ipc::Service>,
     frames: IoxPublisher<ipc::Service, [f64], FrameHeader>,
     probes: IoxPublisher<ipc::Service, [f64], ProbeHeader>,
     notifier: Notifier<ipc::Service>,
@@ -314,12 +343,12 @@ impl Publisher {
         particles: usize,
         probe_names: &[String],
     ) -> Result<Self, StreamError> {
-        quiet();
-        let node = NodeBuilder::new()
-            .create::<ipc::Service>()
-            .map_err(|e| ipc("creating the node")(&e))?;
-        let frames_service = open_frames(&node, stream)?;
-        let probes_service = open_probes(&node, stream)?;
+        let Opened {
+            node,
+            frames: frames_service,
+            probes: probes_service,
+            event,
+        } = open(stream)?;
         let busy = |e: &dyn core::fmt::Debug| {
             let text = format!("{e:?}");
             if text.contains("ExceedsMaxSupportedPublishers") {
@@ -339,11 +368,6 @@ impl Publisher {
             .initial_max_slice_len(probe_names.len() + 1)
             .create()
             .map_err(|e| busy(&e))?;
-        let event = node
-            .service_builder(&service_name(stream, "frames")?)
-            .event()
-            .open_or_create()
-            .map_err(|e| ipc("opening the event service")(&e))?;
         let notifier = event
             .notifier_builder()
             .create()
@@ -356,7 +380,7 @@ impl Publisher {
         let bytes = &joined.as_bytes()[..joined.len().min(NAMES_BYTES)];
         probe_header.names[..bytes.len()].copy_from_slice(bytes);
         Ok(Self {
-            node,
+            _node: node,
             frames,
             probes,
             notifier,
@@ -408,11 +432,6 @@ impl Publisher {
     /// Frames sent and frames no subscriber received.
     pub fn stats(&self) -> PublishStats {
         self.stats
-    }
-
-    /// The node (for its name in messages).
-    pub fn node_name(&self) -> String {
-        format!("{:?}", self.node.name())
     }
 }
 
@@ -495,12 +514,12 @@ impl Frame {
 impl Subscriber {
     /// Subscribe to `stream` (the services are created if the publisher is not up yet).
     pub fn new(stream: &str) -> Result<Self, StreamError> {
-        quiet();
-        let node = NodeBuilder::new()
-            .create::<ipc::Service>()
-            .map_err(|e| ipc("creating the node")(&e))?;
-        let frames_service = open_frames(&node, stream)?;
-        let probes_service = open_probes(&node, stream)?;
+        let Opened {
+            node,
+            frames: frames_service,
+            probes: probes_service,
+            event,
+        } = open(stream)?;
         let frames = frames_service
             .subscriber_builder()
             .create()
@@ -509,11 +528,6 @@ impl Subscriber {
             .subscriber_builder()
             .create()
             .map_err(|e| ipc("creating the probe subscriber")(&e))?;
-        let event = node
-            .service_builder(&service_name(stream, "frames")?)
-            .event()
-            .open_or_create()
-            .map_err(|e| ipc("opening the event service")(&e))?;
         let listener = event
             .listener_builder()
             .create()
