@@ -215,8 +215,24 @@ pub fn motion(law: &MotionLaw) -> WallMotion {
 
 /// Read a displacement time series (CSV: t in s, x in m; an optional header) and fit its
 /// spline. The knots live for the rest of the program (a motion law holds them by `'static`
-/// reference, as an embedded user's static array would).
+/// reference, as an embedded user's static array would); a file is read once per process
+/// (validation, the domain's extent and the motion law all ask for it).
 pub fn samples(file: &str) -> Result<&'static [Knot], String> {
+    use std::collections::HashMap;
+    use std::sync::{Mutex, OnceLock};
+    static READ: OnceLock<Mutex<HashMap<String, &'static [Knot]>>> = OnceLock::new();
+    let cache = READ.get_or_init(|| Mutex::new(HashMap::new()));
+    if let Some(k) = cache.lock().ok().and_then(|c| c.get(file).copied()) {
+        return Ok(k);
+    }
+    let knots = read_samples(file)?;
+    if let Ok(mut c) = cache.lock() {
+        c.insert(file.to_string(), knots);
+    }
+    Ok(knots)
+}
+
+fn read_samples(file: &str) -> Result<&'static [Knot], String> {
     let mut reader = csv::ReaderBuilder::new()
         .has_headers(false)
         .trim(csv::Trim::All)
