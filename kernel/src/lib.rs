@@ -71,6 +71,8 @@
 #![deny(missing_docs)]
 #![warn(clippy::std_instead_of_core, clippy::alloc_instead_of_core)]
 
+#[cfg(feature = "std")]
+pub mod amg;
 pub mod boundary;
 pub mod density;
 pub mod error;

@@ -484,97 +484,124 @@ impl LinearSolver for BiCgStab<'_> {
             &self.b.factors[..],
             &self.b.diagonal[..n],
         );
-        let (r, rest) = vectors.split_at_mut(n);
-        let (r_hat, rest) = rest.split_at_mut(n);
-        let (p, rest) = rest.split_at_mut(n);
-        let (v, rest) = rest.split_at_mut(n);
-        let (s, rest) = rest.split_at_mut(n);
-        let (t, rest) = rest.split_at_mut(n);
-        let (y, z) = rest.split_at_mut(n);
-        let x = &mut x[..n];
-        let b = &b[..n];
+        bicgstab(&a, b, x, self.settings, vectors, |r, z| {
+            Self::apply(pre, &a, factors, diagonal, r, z)
+        })
+    }
+}
 
-        let b_norm = libm::sqrt(dot(b, b));
-        let scale = if b_norm > 0.0 { b_norm } else { 1.0 };
-        let target = self.settings.tolerance * scale;
-        a.mul(x, r);
-        for i in 0..n {
-            r[i] = b[i] - r[i];
+/// Right-preconditioned BiCGSTAB iterations on `A x = b` from the `x` given, with
+/// `precondition(r, z)` computing `z = M⁻¹ r`; `work` holds at least `8 · rows` values.
+/// Shared by [`BiCgStab`] and the multigrid-preconditioned solver of the `std` feature.
+pub fn bicgstab<P>(
+    a: &CsrView<'_>,
+    b: &[f64],
+    x: &mut [f64],
+    settings: SolverSettings,
+    work: &mut [f64],
+    mut precondition: P,
+) -> Result<SolveInfo, SolveError>
+where
+    P: FnMut(&[f64], &mut [f64]),
+{
+    let n = a.rows();
+    if work.len() < 8 * n {
+        return Err(SolveError::TooLarge {
+            rows: n,
+            capacity: work.len() / 8,
+        });
+    }
+    let (r, rest) = work.split_at_mut(n);
+    let (r_hat, rest) = rest.split_at_mut(n);
+    let (p, rest) = rest.split_at_mut(n);
+    let (v, rest) = rest.split_at_mut(n);
+    let (s, rest) = rest.split_at_mut(n);
+    let (t, rest) = rest.split_at_mut(n);
+    let (y, rest) = rest.split_at_mut(n);
+    let z = &mut rest[..n];
+    let x = &mut x[..n];
+    let b = &b[..n];
+
+    let b_norm = libm::sqrt(dot(b, b));
+    let scale = if b_norm > 0.0 { b_norm } else { 1.0 };
+    let target = settings.tolerance * scale;
+    a.mul(x, r);
+    for i in 0..n {
+        r[i] = b[i] - r[i];
+    }
+    let mut r_norm = libm::sqrt(dot(r, r));
+    if !r_norm.is_finite() {
+        return Err(SolveError::NonFinite);
+    }
+    if r_norm <= target {
+        return Ok(SolveInfo {
+            iterations: 0,
+            residual: r_norm / scale,
+        });
+    }
+    r_hat.copy_from_slice(r);
+    p.fill(0.0);
+    v.fill(0.0);
+    let (mut rho, mut alpha, mut omega) = (1.0, 1.0, 1.0);
+    for it in 1..=settings.max_iterations {
+        let rho_new = dot(r_hat, r);
+        if rho_new == 0.0 || !rho_new.is_finite() {
+            return Err(SolveError::Breakdown { iteration: it });
         }
-        let mut r_norm = libm::sqrt(dot(r, r));
+        let beta = (rho_new / rho) * (alpha / omega);
+        rho = rho_new;
+        for i in 0..n {
+            p[i] = r[i] + beta * (p[i] - omega * v[i]);
+        }
+        precondition(p, y);
+        a.mul(y, v);
+        let denom = dot(r_hat, v);
+        if denom == 0.0 || !denom.is_finite() {
+            return Err(SolveError::Breakdown { iteration: it });
+        }
+        alpha = rho / denom;
+        for i in 0..n {
+            s[i] = r[i] - alpha * v[i];
+        }
+        let s_norm = libm::sqrt(dot(s, s));
+        if s_norm <= target {
+            for i in 0..n {
+                x[i] += alpha * y[i];
+            }
+            return Ok(SolveInfo {
+                iterations: it,
+                residual: s_norm / scale,
+            });
+        }
+        precondition(s, z);
+        a.mul(z, t);
+        let tt = dot(t, t);
+        if tt == 0.0 || !tt.is_finite() {
+            return Err(SolveError::Breakdown { iteration: it });
+        }
+        omega = dot(t, s) / tt;
+        for i in 0..n {
+            x[i] += alpha * y[i] + omega * z[i];
+            r[i] = s[i] - omega * t[i];
+        }
+        r_norm = libm::sqrt(dot(r, r));
         if !r_norm.is_finite() {
             return Err(SolveError::NonFinite);
         }
         if r_norm <= target {
             return Ok(SolveInfo {
-                iterations: 0,
+                iterations: it,
                 residual: r_norm / scale,
             });
         }
-        r_hat.copy_from_slice(r);
-        p.fill(0.0);
-        v.fill(0.0);
-        let (mut rho, mut alpha, mut omega) = (1.0, 1.0, 1.0);
-        for it in 1..=self.settings.max_iterations {
-            let rho_new = dot(r_hat, r);
-            if rho_new == 0.0 || !rho_new.is_finite() {
-                return Err(SolveError::Breakdown { iteration: it });
-            }
-            let beta = (rho_new / rho) * (alpha / omega);
-            rho = rho_new;
-            for i in 0..n {
-                p[i] = r[i] + beta * (p[i] - omega * v[i]);
-            }
-            Self::apply(pre, &a, factors, diagonal, p, y);
-            a.mul(y, v);
-            let denom = dot(r_hat, v);
-            if denom == 0.0 || !denom.is_finite() {
-                return Err(SolveError::Breakdown { iteration: it });
-            }
-            alpha = rho / denom;
-            for i in 0..n {
-                s[i] = r[i] - alpha * v[i];
-            }
-            let s_norm = libm::sqrt(dot(s, s));
-            if s_norm <= target {
-                for i in 0..n {
-                    x[i] += alpha * y[i];
-                }
-                return Ok(SolveInfo {
-                    iterations: it,
-                    residual: s_norm / scale,
-                });
-            }
-            Self::apply(pre, &a, factors, diagonal, s, z);
-            a.mul(z, t);
-            let tt = dot(t, t);
-            if tt == 0.0 || !tt.is_finite() {
-                return Err(SolveError::Breakdown { iteration: it });
-            }
-            omega = dot(t, s) / tt;
-            for i in 0..n {
-                x[i] += alpha * y[i] + omega * z[i];
-                r[i] = s[i] - omega * t[i];
-            }
-            r_norm = libm::sqrt(dot(r, r));
-            if !r_norm.is_finite() {
-                return Err(SolveError::NonFinite);
-            }
-            if r_norm <= target {
-                return Ok(SolveInfo {
-                    iterations: it,
-                    residual: r_norm / scale,
-                });
-            }
-            if omega == 0.0 {
-                return Err(SolveError::Breakdown { iteration: it });
-            }
+        if omega == 0.0 {
+            return Err(SolveError::Breakdown { iteration: it });
         }
-        Err(SolveError::NotConverged {
-            iterations: self.settings.max_iterations,
-            residual: r_norm / scale,
-        })
     }
+    Err(SolveError::NotConverged {
+        iterations: settings.max_iterations,
+        residual: r_norm / scale,
+    })
 }
 
 #[cfg(test)]

@@ -3,6 +3,7 @@
 
 use cushion_boundaries::{ArcFreeSurface, MirrorWalls, Slip};
 use cushion_cases::tank::{G, water_block};
+use cushion_kernel::amg::{AmgBiCgStab, AmgSettings};
 use cushion_kernel::faer_lu::FaerLu;
 use cushion_kernel::linsolve::{LinearSolver, Preconditioner, SolverSettings};
 use cushion_kernel::settings::StepSettings;
@@ -57,8 +58,11 @@ fn iterative_and_direct_solvers_agree() {
         Preconditioner::Jacobi,
     )
     .unwrap();
+    let amg = AmgBiCgStab::new(tight, AmgSettings::default());
+    let mut amg = Simulation::boxed_with(settings.clone(), water(), domain, cap, amg).unwrap();
     let mut lu = Simulation::boxed_with(settings, water(), domain, cap, FaerLu::new()).unwrap();
     let (a, b, c) = (run(&mut ilu), run(&mut jacobi), run(&mut lu));
+    let m = run(&mut amg);
     let scale = c.iter().fold(0.0f64, |m, p| m.max(p.abs()));
     let diff = |x: &[f64], y: &[f64]| {
         x.iter()
@@ -68,11 +72,15 @@ fn iterative_and_direct_solvers_agree() {
     };
     let (analysed, reused) = (lu.solver_mut().analysed, lu.solver_mut().reused);
     println!(
-        "max |p| {scale:.1} Pa; ILU vs LU {:.2e} Pa, Jacobi vs LU {:.2e} Pa; faer analyses {analysed} reused {reused}",
+        "max |p| {scale:.1} Pa; ILU vs LU {:.2e} Pa, Jacobi vs LU {:.2e} Pa, AMG vs LU {:.2e} Pa \
+         (levels {:?}); faer analyses {analysed} reused {reused}",
         diff(&a, &c),
-        diff(&b, &c)
+        diff(&b, &c),
+        diff(&m, &c),
+        amg.solver_mut().level_sizes()
     );
     assert!(scale > 1000.0);
     assert!(diff(&a, &c) < 1e-6 * scale);
     assert!(diff(&b, &c) < 1e-6 * scale);
+    assert!(diff(&m, &c) < 1e-6 * scale);
 }

@@ -196,6 +196,17 @@ fn with_solver<const D: usize, B: Boundary<D>>(
             .map_err(built)?;
             drive(&ctx, sim, plugins)
         }
+        SolverKind::BicgstabAmg => {
+            let sim = Simulation::boxed_with(
+                settings,
+                particles,
+                domain,
+                capacity,
+                cushion_kernel::amg::AmgBiCgStab::new(solver, Default::default()),
+            )
+            .map_err(built)?;
+            drive(&ctx, sim, plugins)
+        }
     }
 }
 

@@ -531,6 +531,8 @@ pub enum SolverKind {
     BicgstabJacobi,
     /// faer's sparse LU.
     FaerLu,
+    /// BiCGSTAB preconditioned by a smoothed-aggregation algebraic multigrid V-cycle.
+    BicgstabAmg,
 }
 
 /// Method parameters; each defaults to the kernel's `StepSettings::water`.
