@@ -23,7 +23,7 @@ use nalgebra::SVector;
 
 use crate::error::KernelError;
 use crate::geometry::{Aabb, Vector};
-use crate::neighbours::{NeighbourBuffers, NeighbourSearch};
+use crate::neighbours::{Grid, NeighbourBuffers, NeighbourSearch};
 use crate::slots::Slots;
 use crate::weight::FitWeight;
 
@@ -56,6 +56,10 @@ pub struct GfdSettings {
     /// back to first order and the same run fails at 4.60 / 5.74 / 7.45 s (helper session's
     /// measurements; the remaining failures are other mechanisms).
     pub orthant_tolerance: f64,
+    /// Fit the rows on the threads of the current rayon pool (`std` feature; without it the
+    /// fits run on the calling thread whatever this says). The coefficients are bit-identical
+    /// to a serial fit. Default false.
+    pub parallel: bool,
 }
 
 impl GfdSettings {
@@ -76,6 +80,7 @@ impl GfdSettings {
             min_rcond: 1e-6,
             require_orthants: true,
             orthant_tolerance: 1e-9,
+            parallel: false,
         }
     }
 
@@ -314,7 +319,7 @@ impl<'a, const D: usize> GfdOperator<'a, D> {
     /// (the cross-phase selection of two-phase flows, method notes §2). Rows still list every
     /// neighbour within the support (the density sum and the surface test need them all); an
     /// unselected neighbour gets zero coefficients.
-    pub fn update_with<K: Fn(usize, usize, f64) -> bool>(
+    pub fn update_with<K: Fn(usize, usize, f64) -> bool + Sync>(
         &mut self,
         points: &[Vector<D>],
         rows: usize,
@@ -337,100 +342,38 @@ impl<'a, const D: usize> GfdOperator<'a, D> {
 
     /// The fits of [`update_with`](Self::update_with) alone, on the rows the last
     /// [`search_neighbours`](Self::search_neighbours) listed (a row whose fit needs a larger
-    /// support is searched again).
-    pub fn fit_with<K: Fn(usize, usize, f64) -> bool>(
+    /// support is searched again). With [`GfdSettings::parallel`] (and the `std` feature) the
+    /// rows are split among the threads of the current rayon pool; each row's fit is the same
+    /// computation as on one thread, so the coefficients are bit-identical.
+    pub fn fit_with<K: Fn(usize, usize, f64) -> bool + Sync>(
         &mut self,
         points: &[Vector<D>],
         rows: usize,
         keep: K,
     ) -> Result<GfdReport, KernelError> {
-        let mut report = GfdReport::default();
-        for i in 0..rows {
-            let kind = self.fit_particle(points, i, &keep)?;
-            match kind {
-                StencilKind::SecondOrder => report.second_order += 1,
-                StencilKind::Enlarged => report.enlarged += 1,
-                StencilKind::FirstOrder => report.first_order += 1,
-                StencilKind::Degenerate => report.degenerate += 1,
-            }
-            self.kind[i] = kind;
-        }
-        Ok(report)
-    }
-
-    fn fit_particle<K: Fn(usize, usize, f64) -> bool>(
-        &mut self,
-        points: &[Vector<D>],
-        i: usize,
-        keep: &K,
-    ) -> Result<StencilKind, KernelError> {
-        let s = self.settings;
-        let mut re = s.support;
-        let mut growth = 0u32;
-        loop {
-            if self.fit_row(points, i, re, true, keep) {
-                self.support[i] = re;
-                return Ok(if growth == 0 {
-                    StencilKind::SecondOrder
-                } else {
-                    StencilKind::Enlarged
-                });
-            }
-            if re >= s.max_support {
-                break;
-            }
-            growth += 1;
-            // Multiply rather than accumulate, so the last radius tried is max_support exactly.
-            re = (s.support + f64::from(growth) * s.support_step).min(s.max_support);
-            self.search.rebuild_row(points, i, re)?;
-        }
-        self.support[i] = re;
-        if self.fit_row(points, i, re, false, keep) {
-            Ok(StencilKind::FirstOrder)
-        } else {
-            let start = i * self.search.max_neighbours();
-            let n = self.search.neighbours(i).len();
-            self.gradient[start..start + n].fill(Vector::<D>::zeros());
-            self.laplacian[start..start + n].fill(0.0);
-            Ok(StencilKind::Degenerate)
-        }
-    }
-
-    /// Fit row `i` at support `re`; second order when `second`, else first order. Writes the
-    /// coefficients and returns true when the fit is valid.
-    fn fit_row<K: Fn(usize, usize, f64) -> bool>(
-        &mut self,
-        points: &[Vector<D>],
-        i: usize,
-        re: f64,
-        second: bool,
-        keep: &K,
-    ) -> bool {
-        let start = i * self.search.max_neighbours();
-        let row = self.search.neighbours(i);
-        let n = row.len();
-        let out = Outputs {
-            gradient: &mut self.gradient[start..start + n],
-            laplacian: &mut self.laplacian[start..start + n],
+        let settings = self.settings;
+        let (grid, entries, row_len, stride) = self.search.split_rows();
+        let block = Block {
+            first: 0,
+            stride,
+            entries: &mut entries[..rows * stride],
+            row_len: &mut row_len[..rows],
+            gradient: &mut self.gradient[..rows * stride],
+            laplacian: &mut self.laplacian[..rows * stride],
+            kind: &mut self.kind[..rows],
+            support: &mut self.support[..rows],
         };
-        let fit = Fit {
-            settings: &self.settings,
-            re,
-            index: i,
-            centre: &points[i],
+        let fits = Fits {
+            settings: &settings,
+            grid: &grid,
             points,
-            row,
-            keep,
+            keep: &keep,
         };
-        match (D, second) {
-            (1, true) => fit.solve::<2>(out),
-            (2, true) => fit.solve::<5>(out),
-            (3, true) => fit.solve::<9>(out),
-            (1, false) => fit.solve::<1>(out),
-            (2, false) => fit.solve::<2>(out),
-            (3, false) => fit.solve::<3>(out),
-            _ => false,
+        #[cfg(feature = "std")]
+        if settings.parallel {
+            return fits.parallel(block);
         }
+        fits.serial(block)
     }
 
     /// The neighbours of particle `i`.
@@ -515,6 +458,183 @@ impl<'a, const D: usize> GfdOperator<'a, D> {
         l
     }
 }
+
+/// Rows `first..first + kind.len()` of the operator's tables, borrowed apart from the rest.
+struct Block<'b, const D: usize> {
+    first: usize,
+    stride: usize,
+    entries: &'b mut [u32],
+    row_len: &'b mut [u16],
+    gradient: &'b mut [Vector<D>],
+    laplacian: &'b mut [f64],
+    kind: &'b mut [StencilKind],
+    support: &'b mut [f64],
+}
+
+impl<const D: usize> Block<'_, D> {
+    fn len(&self) -> usize {
+        self.kind.len()
+    }
+
+    /// The first `rows` rows and the rest.
+    #[cfg(feature = "std")]
+    fn split(self, rows: usize) -> (Self, Self) {
+        let cut = rows * self.stride;
+        let (e0, e1) = self.entries.split_at_mut(cut);
+        let (l0, l1) = self.row_len.split_at_mut(rows);
+        let (g0, g1) = self.gradient.split_at_mut(cut);
+        let (c0, c1) = self.laplacian.split_at_mut(cut);
+        let (k0, k1) = self.kind.split_at_mut(rows);
+        let (s0, s1) = self.support.split_at_mut(rows);
+        let stride = self.stride;
+        (
+            Block {
+                first: self.first,
+                stride,
+                entries: e0,
+                row_len: l0,
+                gradient: g0,
+                laplacian: c0,
+                kind: k0,
+                support: s0,
+            },
+            Block {
+                first: self.first + rows,
+                stride,
+                entries: e1,
+                row_len: l1,
+                gradient: g1,
+                laplacian: c1,
+                kind: k1,
+                support: s1,
+            },
+        )
+    }
+}
+
+/// What every row's fit reads.
+struct Fits<'f, 'g, 'a, const D: usize, K> {
+    settings: &'f GfdSettings,
+    grid: &'f Grid<'g, 'a, D>,
+    points: &'f [Vector<D>],
+    keep: &'f K,
+}
+
+impl<const D: usize, K: Fn(usize, usize, f64) -> bool + Sync> Fits<'_, '_, '_, D, K> {
+    /// Fit the rows of `block` in order.
+    fn serial(&self, mut block: Block<'_, D>) -> Result<GfdReport, KernelError> {
+        let mut report = GfdReport::default();
+        for local in 0..block.len() {
+            let kind = self.fit_particle(&mut block, local)?;
+            match kind {
+                StencilKind::SecondOrder => report.second_order += 1,
+                StencilKind::Enlarged => report.enlarged += 1,
+                StencilKind::FirstOrder => report.first_order += 1,
+                StencilKind::Degenerate => report.degenerate += 1,
+            }
+            block.kind[local] = kind;
+        }
+        Ok(report)
+    }
+
+    /// Fit the rows of `block` on the current rayon pool: halves fitted by `rayon::join` down
+    /// to blocks of [`PARALLEL_GRAIN`] rows. An error is the one of the lowest failing block.
+    #[cfg(feature = "std")]
+    fn parallel(&self, block: Block<'_, D>) -> Result<GfdReport, KernelError> {
+        if block.len() <= PARALLEL_GRAIN {
+            return self.serial(block);
+        }
+        let half = block.len() / 2;
+        let (low, high) = block.split(half);
+        let (a, b) = rayon::join(|| self.parallel(low), || self.parallel(high));
+        let (a, b) = (a?, b?);
+        Ok(GfdReport {
+            second_order: a.second_order + b.second_order,
+            enlarged: a.enlarged + b.enlarged,
+            first_order: a.first_order + b.first_order,
+            degenerate: a.degenerate + b.degenerate,
+        })
+    }
+
+    fn fit_particle(
+        &self,
+        block: &mut Block<'_, D>,
+        local: usize,
+    ) -> Result<StencilKind, KernelError> {
+        let s = self.settings;
+        let i = block.first + local;
+        let mut re = s.support;
+        let mut growth = 0u32;
+        loop {
+            if self.fit_row(block, local, re, true) {
+                block.support[local] = re;
+                return Ok(if growth == 0 {
+                    StencilKind::SecondOrder
+                } else {
+                    StencilKind::Enlarged
+                });
+            }
+            if re >= s.max_support {
+                break;
+            }
+            growth += 1;
+            // Multiply rather than accumulate, so the last radius tried is max_support exactly.
+            re = (s.support + f64::from(growth) * s.support_step).min(s.max_support);
+            let stride = block.stride;
+            self.grid.fill_row(
+                self.points,
+                i,
+                re,
+                &mut block.entries[local * stride..(local + 1) * stride],
+                &mut block.row_len[local],
+            )?;
+        }
+        block.support[local] = re;
+        if self.fit_row(block, local, re, false) {
+            Ok(StencilKind::FirstOrder)
+        } else {
+            let start = local * block.stride;
+            let n = block.row_len[local] as usize;
+            block.gradient[start..start + n].fill(Vector::<D>::zeros());
+            block.laplacian[start..start + n].fill(0.0);
+            Ok(StencilKind::Degenerate)
+        }
+    }
+
+    /// Fit row `local` of `block` at support `re`; second order when `second`, else first
+    /// order. Writes the coefficients and returns true when the fit is valid.
+    fn fit_row(&self, block: &mut Block<'_, D>, local: usize, re: f64, second: bool) -> bool {
+        let start = local * block.stride;
+        let n = block.row_len[local] as usize;
+        let i = block.first + local;
+        let out = Outputs {
+            gradient: &mut block.gradient[start..start + n],
+            laplacian: &mut block.laplacian[start..start + n],
+        };
+        let fit = Fit {
+            settings: self.settings,
+            re,
+            index: i,
+            centre: &self.points[i],
+            points: self.points,
+            row: &block.entries[start..start + n],
+            keep: self.keep,
+        };
+        match (D, second) {
+            (1, true) => fit.solve::<2>(out),
+            (2, true) => fit.solve::<5>(out),
+            (3, true) => fit.solve::<9>(out),
+            (1, false) => fit.solve::<1>(out),
+            (2, false) => fit.solve::<2>(out),
+            (3, false) => fit.solve::<3>(out),
+            _ => false,
+        }
+    }
+}
+
+/// Rows per block below which the parallel fit stops splitting.
+#[cfg(feature = "std")]
+const PARALLEL_GRAIN: usize = 512;
 
 struct Outputs<'o, const D: usize> {
     gradient: &'o mut [Vector<D>],

@@ -224,9 +224,50 @@ impl<'a, const D: usize> NeighbourSearch<'a, D> {
         radius: f64,
     ) -> Result<usize, KernelError> {
         let stride = self.table.max_neighbours;
-        let row = &mut self.table.entries[i * stride..(i + 1) * stride];
+        let (grid, entries, row_len) = (
+            Grid(&self.grid),
+            &mut self.table.entries[i * stride..(i + 1) * stride],
+            &mut self.table.row_len[i],
+        );
+        grid.fill_row(points, i, radius, entries, row_len)
+    }
+
+    /// The binned grid (read-only), the row entries and the row lengths, apart: for work that
+    /// rebuilds disjoint rows at once (the GFD fits, on threads with `std`).
+    pub(crate) fn split_rows(&mut self) -> (Grid<'_, 'a, D>, &mut [u32], &mut [u16], usize) {
+        (
+            Grid(&self.grid),
+            &mut self.table.entries,
+            &mut self.table.row_len,
+            self.table.max_neighbours,
+        )
+    }
+
+    /// The neighbours of particle `i` (row built by [`build_rows`](Self::build_rows)).
+    #[inline]
+    pub fn neighbours(&self, i: usize) -> &[u32] {
+        let start = i * self.table.max_neighbours;
+        &self.table.entries[start..start + self.table.row_len[i] as usize]
+    }
+}
+
+/// Read access to the binned points, to fill rows.
+pub(crate) struct Grid<'s, 'a, const D: usize>(&'s CellList<'a, D>);
+
+impl<const D: usize> Grid<'_, '_, D> {
+    /// Fill `row` (one row's slots) with every point other than `i` closer than `radius` to it,
+    /// and `len` with the count.
+    pub(crate) fn fill_row(
+        &self,
+        points: &[Vector<D>],
+        i: usize,
+        radius: f64,
+        row: &mut [u32],
+        len: &mut u16,
+    ) -> Result<usize, KernelError> {
+        let stride = row.len();
         let mut count = 0usize;
-        self.grid
+        self.0
             .for_each_within(points, &points[i], radius, |j, _, _| {
                 if j != i {
                     if let Some(slot) = row.get_mut(count) {
@@ -236,22 +277,15 @@ impl<'a, const D: usize> NeighbourSearch<'a, D> {
                 }
             });
         if count > stride {
-            self.table.row_len[i] = 0;
+            *len = 0;
             return Err(KernelError::NeighbourOverflow {
                 index: i,
                 count,
                 capacity: stride,
             });
         }
-        self.table.row_len[i] = count as u16;
+        *len = count as u16;
         Ok(count)
-    }
-
-    /// The neighbours of particle `i` (row built by [`build_rows`](Self::build_rows)).
-    #[inline]
-    pub fn neighbours(&self, i: usize) -> &[u32] {
-        let start = i * self.table.max_neighbours;
-        &self.table.entries[start..start + self.table.row_len[i] as usize]
     }
 }
 

@@ -84,3 +84,55 @@ fn iterative_and_direct_solvers_agree() {
     assert!(diff(&b, &c) < 1e-6 * scale);
     assert!(diff(&m, &c) < 1e-6 * scale);
 }
+
+/// The GFD fits on two threads give the same run, bit for bit, as on one.
+#[test]
+fn parallel_fits_are_bit_identical() {
+    let l0 = 0.005;
+    let water = || water_block(0.0, 0.0, 0.4, 0.3, l0);
+    let n = water().len();
+    let mut settings = StepSettings::water(l0, Vector::<2>::new(0.0, -G), 1e-3);
+    let domain = Aabb::new(Vector::<2>::repeat(-0.1), Vector::<2>::new(0.5, 0.6));
+    let cap = Capacity {
+        fluid: n,
+        ghosts: n,
+        max_neighbours: 48,
+    };
+    let solve = SolverSettings::default();
+    let mut serial = Simulation::boxed(
+        settings.clone(),
+        water(),
+        domain,
+        cap,
+        solve,
+        Preconditioner::Ilu0,
+    )
+    .unwrap();
+    settings.gfd.parallel = true;
+    let mut parallel =
+        Simulation::boxed(settings, water(), domain, cap, solve, Preconditioner::Ilu0).unwrap();
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(2)
+        .build()
+        .unwrap();
+    let a = run(&mut serial);
+    let b = pool.install(|| run(&mut parallel));
+    println!("{n} particles, 10 steps: serial and two-thread pressures compared bitwise");
+    assert!(n > 4 * 512, "big enough to split the fits");
+    assert_eq!(a.len(), b.len());
+    for (i, (p, q)) in a.iter().zip(&b).enumerate() {
+        assert_eq!(p.to_bits(), q.to_bits(), "pressure of particle {i}");
+    }
+    let (ra, rb) = (
+        serial.particles().position(),
+        parallel.particles().position(),
+    );
+    for (i, (p, q)) in ra.iter().zip(rb).enumerate() {
+        assert!(
+            p.iter()
+                .zip(q.iter())
+                .all(|(x, y)| x.to_bits() == y.to_bits()),
+            "position of particle {i}"
+        );
+    }
+}

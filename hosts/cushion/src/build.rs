@@ -114,6 +114,7 @@ pub fn settings<const D: usize>(scene: &Scene) -> StepSettings<D> {
     if let Some(t) = n.orthant_tolerance {
         s.gfd.orthant_tolerance = t;
     }
+    s.gfd.parallel = scene.solver.threads > 1;
     s
 }
 

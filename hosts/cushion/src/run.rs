@@ -132,6 +132,25 @@ pub fn run_with(
     output::ensure_dir(out)?;
     output::ensure_dir(&out.join("frames"))?;
     output::write_atomic(&out.join("scene.toml"), scene.to_toml().as_bytes())?;
+    if scene.solver.threads > 1 {
+        // The kernel's parallel stages run on the current rayon pool: this one.
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(scene.solver.threads)
+            .build()
+            .map_err(|e| {
+                Failure::input(format!("solver.threads: cannot start the threads: {e}"))
+            })?;
+        return pool.install(|| run_dimension(scene, origin, out, opts));
+    }
+    run_dimension(scene, origin, out, opts)
+}
+
+fn run_dimension(
+    scene: &Scene,
+    origin: &str,
+    out: &Path,
+    opts: &RunOptions,
+) -> Result<Outcome, Failure> {
     match scene.dimension {
         1 => {
             let plugins = build::plugins_1d(scene).map_err(Failure::input)?;

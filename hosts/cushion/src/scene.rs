@@ -500,6 +500,14 @@ pub struct Solver {
     /// Iterations before giving up (Krylov solvers).
     #[serde(default = "max_iterations")]
     pub max_iterations: u32,
+    /// Threads of the GFD fits (default 1; the coefficients, hence the run, are bit-identical
+    /// whatever the count).
+    #[serde(default = "threads")]
+    pub threads: usize,
+}
+
+fn threads() -> usize {
+    1
 }
 
 fn tolerance() -> f64 {
@@ -516,6 +524,7 @@ impl Default for Solver {
             kind: SolverKind::default(),
             tolerance: tolerance(),
             max_iterations: max_iterations(),
+            threads: threads(),
         }
     }
 }
@@ -817,6 +826,9 @@ impl Scene {
                 self.solver.tolerance,
                 "must be in (0, 1)",
             );
+        }
+        if !(1..=256).contains(&self.solver.threads) {
+            e.add("solver.threads", self.solver.threads, "must be in 1..=256");
         }
         if self.solver.max_iterations == 0 {
             e.add("solver.max_iterations", 0, "must be at least 1");
