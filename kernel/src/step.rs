@@ -50,8 +50,13 @@ fn pair_density<const D: usize>(
     if !weighted || phase[i] == phase[j] {
         return 0.5 * (ri + rj);
     }
-    let e = 1.0 / D as f64;
-    let (si, sj) = (libm::pow(rho0[i] / ri, e), libm::pow(rho0[j] / rj, e));
+    // The d-th root; sqrt and cbrt rather than pow (pow was 5 % of a two-phase step).
+    let root = |x: f64| match D {
+        1 => x,
+        2 => libm::sqrt(x),
+        _ => libm::cbrt(x),
+    };
+    let (si, sj) = (root(rho0[i] / ri), root(rho0[j] / rj));
     (si * ri + sj * rj) / (si + sj)
 }
 
