@@ -21,6 +21,11 @@ pub struct Args {
     /// Plot up to this time (s).
     #[arg(long)]
     to: Option<f64>,
+    /// Plot (and report the peak of) the trailing running mean over this many seconds
+    /// instead of the raw samples, e.g. `0.02`: one-step impact spikes hide the pressure
+    /// history a reader wants to compare.
+    #[arg(long)]
+    mean: Option<f64>,
     /// The PNG to write (default `compare_<probe>.png` in the current folder).
     #[arg(long)]
     out: Option<PathBuf>,
@@ -92,10 +97,26 @@ fn column(run: &Path, probe: &str) -> Result<Column, Failure> {
 
 /// Plot the probe of every run; print each run's largest value and its time in the window.
 pub fn run(args: &Args) -> Result<(), Failure> {
+    if let Some(w) = args.mean
+        && !(w.is_finite() && w > 0.0)
+    {
+        return Err(Failure::input(format!(
+            "--mean {w}: the window must be a positive time in seconds"
+        )));
+    }
     let mut columns = Vec::new();
     for r in &args.runs {
-        columns.push(column(r, &args.probe)?);
+        let (label, unit, rows) = column(r, &args.probe)?;
+        let rows = match args.mean {
+            Some(w) => crate::sweep::running_mean(&rows, w),
+            None => rows,
+        };
+        columns.push((label, unit, rows));
     }
+    let what = match args.mean {
+        Some(w) => format!("{} ({w} s running mean)", args.probe),
+        None => args.probe.clone(),
+    };
     let (from, to) = (
         args.from.unwrap_or(f64::NEG_INFINITY),
         args.to.unwrap_or(f64::INFINITY),
@@ -114,8 +135,7 @@ pub fn run(args: &Args) -> Result<(), Failure> {
             .max_by(|a, b| a.1.total_cmp(&b.1));
         match peak {
             Some((t, v)) => println!(
-                "{label}: largest {} {v:.6e} {unit} at t = {t:.4} s ({} samples)",
-                args.probe,
+                "{label}: largest {what} {v:.6e} {unit} at t = {t:.4} s ({} samples)",
                 rows.len()
             ),
             None => println!("{label}: no sample in the window"),
@@ -141,7 +161,7 @@ pub fn run(args: &Args) -> Result<(), Failure> {
     }
     plot::lines_only(
         &out,
-        &format!("{} in {} runs", args.probe, columns.len()),
+        &format!("{what} in {} runs", columns.len()),
         "t (s)",
         &format!("{} ({unit})", args.probe),
         &series,

@@ -208,21 +208,28 @@ pub const PEAK_WINDOW: f64 = 0.02;
 /// The dam break's second P1 peak: the largest running mean over [`PEAK_WINDOW`] in
 /// 1.3–1.7 s (Pa).
 pub fn second_peak(p1: &[(f64, f64)]) -> f64 {
-    let mut best = f64::NEG_INFINITY;
+    running_mean(p1, PEAK_WINDOW)
+        .into_iter()
+        .filter(|(t, _)| (1.3..=1.7).contains(t))
+        .map(|(_, m)| m)
+        .fold(f64::NEG_INFINITY, f64::max)
+}
+
+/// The trailing running mean of a history over `window` seconds: at each sample, the mean of
+/// the samples in `[t − window, t]`.
+pub fn running_mean(rows: &[(f64, f64)], window: f64) -> Vec<(f64, f64)> {
+    let mut out = Vec::with_capacity(rows.len());
     let mut start = 0;
     let mut sum = 0.0;
-    for (end, &(t, v)) in p1.iter().enumerate() {
+    for (end, &(t, v)) in rows.iter().enumerate() {
         sum += v;
-        while p1[start].0 < t - PEAK_WINDOW {
-            sum -= p1[start].1;
+        while rows[start].0 < t - window {
+            sum -= rows[start].1;
             start += 1;
         }
-        let mean = sum / (end + 1 - start) as f64;
-        if (1.3..=1.7).contains(&t) {
-            best = best.max(mean);
-        }
+        out.push((t, sum / (end + 1 - start) as f64));
     }
-    best
+    out
 }
 
 /// Observed order between consecutive spacings: log(e₁/e₂)/log(h₁/h₂).

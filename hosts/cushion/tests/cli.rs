@@ -617,4 +617,31 @@ fn compare_overlays_a_probe_of_several_runs() {
         "{}",
         text(&o)
     );
+    // The running mean: plotted and reported, and a bad window is named.
+    let o = cushion(&[
+        "compare",
+        dir.join("fine").to_str().expect("p"),
+        "--probe",
+        "bottom",
+        "--mean",
+        "0.01",
+        "--out",
+        png.to_str().expect("p"),
+    ]);
+    let t = text(&o);
+    assert_eq!(o.status.code(), Some(0), "{t}");
+    assert!(t.contains("largest bottom (0.01 s running mean)"), "{t}");
+    let o = cushion(&[
+        "compare",
+        dir.join("fine").to_str().expect("p"),
+        "--probe",
+        "bottom",
+        "--mean=0",
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        text(&o).contains("--mean 0: the window must be"),
+        "{}",
+        text(&o)
+    );
 }
