@@ -56,9 +56,9 @@ pub struct GfdSettings {
     /// back to first order and the same run fails at 4.60 / 5.74 / 7.45 s (helper session's
     /// measurements; the remaining failures are other mechanisms).
     pub orthant_tolerance: f64,
-    /// Fit the rows on the threads of the current rayon pool (`std` feature; without it the
-    /// fits run on the calling thread whatever this says). The coefficients are bit-identical
-    /// to a serial fit. Default false.
+    /// Search the neighbours and fit the rows on the threads of the current rayon pool (`std`
+    /// feature; without it they run on the calling thread whatever this says). Rows and
+    /// coefficients are bit-identical to a serial run. Default false.
     pub parallel: bool,
 }
 
@@ -337,6 +337,12 @@ impl<'a, const D: usize> GfdOperator<'a, D> {
         rows: usize,
     ) -> Result<(), KernelError> {
         self.search.bin(points)?;
+        #[cfg(feature = "std")]
+        if self.settings.parallel {
+            return self
+                .search
+                .build_rows_parallel(points, rows, self.settings.support);
+        }
         self.search.build_rows(points, rows, self.settings.support)
     }
 

@@ -215,6 +215,41 @@ impl<'a, const D: usize> NeighbourSearch<'a, D> {
         Ok(())
     }
 
+    /// [`build_rows`](Self::build_rows) with the rows split among the threads of the current
+    /// rayon pool (`std` feature); the rows are the same as on one thread.
+    #[cfg(feature = "std")]
+    pub fn build_rows_parallel(
+        &mut self,
+        points: &[Vector<D>],
+        rows: usize,
+        radius: f64,
+    ) -> Result<(), KernelError> {
+        if rows > points.len() || points.len() != self.grid.binned {
+            return Err(KernelError::RowsOutOfRange {
+                rows,
+                points: points.len().min(self.grid.binned),
+            });
+        }
+        if rows > self.table.row_len.len() {
+            return Err(KernelError::CapacityExceeded {
+                capacity: self.table.row_len.len(),
+            });
+        }
+        self.table.rows = 0;
+        let stride = self.table.max_neighbours;
+        let grid = Grid(&self.grid);
+        fill_rows(
+            &grid,
+            points,
+            radius,
+            0,
+            &mut self.table.entries[..rows * stride],
+            &mut self.table.row_len[..rows],
+        )?;
+        self.table.rows = rows;
+        Ok(())
+    }
+
     /// Refill row `i` with every other point closer than `radius` (used to enlarge one
     /// particle's support). Returns the neighbour count.
     pub fn rebuild_row(
@@ -249,6 +284,39 @@ impl<'a, const D: usize> NeighbourSearch<'a, D> {
         let start = i * self.table.max_neighbours;
         &self.table.entries[start..start + self.table.row_len[i] as usize]
     }
+}
+
+/// Fill rows `first..first + lens.len()` (their slots `entries`), halving by `rayon::join`
+/// down to blocks of 1024 rows; an error is the lowest failing block's.
+#[cfg(feature = "std")]
+fn fill_rows<const D: usize>(
+    grid: &Grid<'_, '_, D>,
+    points: &[Vector<D>],
+    radius: f64,
+    first: usize,
+    entries: &mut [u32],
+    lens: &mut [u16],
+) -> Result<(), KernelError> {
+    let rows = lens.len();
+    if rows == 0 {
+        return Ok(());
+    }
+    if rows <= 1024 {
+        let stride = entries.len() / rows;
+        for (k, (row, len)) in entries.chunks_mut(stride).zip(lens.iter_mut()).enumerate() {
+            grid.fill_row(points, first + k, radius, row, len)?;
+        }
+        return Ok(());
+    }
+    let half = rows / 2;
+    let stride = entries.len() / rows;
+    let (e0, e1) = entries.split_at_mut(half * stride);
+    let (l0, l1) = lens.split_at_mut(half);
+    let (a, b) = rayon::join(
+        || fill_rows(grid, points, radius, first, e0, l0),
+        || fill_rows(grid, points, radius, first + half, e1, l1),
+    );
+    a.and(b)
 }
 
 /// Read access to the binned points, to fill rows.
