@@ -319,7 +319,7 @@ impl<'a, const D: usize> GfdOperator<'a, D> {
     /// (the cross-phase selection of two-phase flows, method notes §2). Rows still list every
     /// neighbour within the support (the density sum and the surface test need them all); an
     /// unselected neighbour gets zero coefficients.
-    pub fn update_with<K: Fn(usize, usize, f64) -> bool + Sync>(
+    pub fn update_with<K: Selection>(
         &mut self,
         points: &[Vector<D>],
         rows: usize,
@@ -351,7 +351,7 @@ impl<'a, const D: usize> GfdOperator<'a, D> {
     /// support is searched again). With [`GfdSettings::parallel`] (and the `std` feature) the
     /// rows are split among the threads of the current rayon pool; each row's fit is the same
     /// computation as on one thread, so the coefficients are bit-identical.
-    pub fn fit_with<K: Fn(usize, usize, f64) -> bool + Sync>(
+    pub fn fit_with<K: Selection>(
         &mut self,
         points: &[Vector<D>],
         rows: usize,
@@ -465,6 +465,25 @@ impl<'a, const D: usize> GfdOperator<'a, D> {
     }
 }
 
+/// Which neighbours a particle's fit uses, and (optionally) its own orthant tolerance: what
+/// [`GfdOperator::fit_with`] asks of the caller. A closure `Fn(i, j, |r_ij|) -> bool` is one,
+/// with the settings' tolerance for every row.
+pub trait Selection: Sync {
+    /// Whether neighbour `j` at distance `r` takes part in the fit of particle `i`.
+    fn keep(&self, i: usize, j: usize, r: f64) -> bool;
+    /// The orthant tolerance (L0) of particle `i`'s fit; `None`:
+    /// [`GfdSettings::orthant_tolerance`].
+    fn orthant_tolerance(&self, _i: usize) -> Option<f64> {
+        None
+    }
+}
+
+impl<F: Fn(usize, usize, f64) -> bool + Sync> Selection for F {
+    fn keep(&self, i: usize, j: usize, r: f64) -> bool {
+        self(i, j, r)
+    }
+}
+
 /// Rows `first..first + kind.len()` of the operator's tables, borrowed apart from the rest.
 struct Block<'b, const D: usize> {
     first: usize,
@@ -526,7 +545,7 @@ struct Fits<'f, 'g, 'a, const D: usize, K> {
     keep: &'f K,
 }
 
-impl<const D: usize, K: Fn(usize, usize, f64) -> bool + Sync> Fits<'_, '_, '_, D, K> {
+impl<const D: usize, K: Selection> Fits<'_, '_, '_, D, K> {
     /// Fit the rows of `block` in order.
     fn serial(&self, mut block: Block<'_, D>) -> Result<GfdReport, KernelError> {
         let mut report = GfdReport::default();
@@ -657,7 +676,7 @@ struct Fit<'f, const D: usize, K> {
     keep: &'f K,
 }
 
-impl<const D: usize, K: Fn(usize, usize, f64) -> bool> Fit<'_, D, K> {
+impl<const D: usize, K: Selection> Fit<'_, D, K> {
     /// Taylor row of scaled offset `h` with `M` unknowns: first derivatives, then (if `M > D`)
     /// the pure second derivatives `h_k²/2`, then the mixed ones `h_k h_l`.
     #[inline]
@@ -689,13 +708,17 @@ impl<const D: usize, K: Fn(usize, usize, f64) -> bool> Fit<'_, D, K> {
         let inv_l0 = 1.0 / s.spacing;
         let second = M > D;
         let mut moment = SMatrix::<f64, M, M>::zeros();
+        let orthant_tolerance = self
+            .keep
+            .orthant_tolerance(self.index)
+            .unwrap_or(s.orthant_tolerance);
         let mut orthants = 0u8;
         let mut used = 0usize;
         // The first pass keeps each neighbour's w² in its Laplacian slot for the second.
         for (&j, w2) in self.row.iter().zip(out.laplacian.iter_mut()) {
             let offset = self.points[j as usize] - self.centre;
             let r = offset.norm();
-            let w = if (self.keep)(self.index, j as usize, r) {
+            let w = if self.keep.keep(self.index, j as usize, r) {
                 s.weight.weight(r, self.re, s.spacing)
             } else {
                 0.0
@@ -711,7 +734,7 @@ impl<const D: usize, K: Fn(usize, usize, f64) -> bool> Fit<'_, D, K> {
             let mut on_axis = false;
             for k in 0..D {
                 let h = offset[k] * inv_l0;
-                on_axis |= libm::fabs(h) < s.orthant_tolerance;
+                on_axis |= libm::fabs(h) < orthant_tolerance;
                 if h > 0.0 {
                     o |= 1 << k;
                 }

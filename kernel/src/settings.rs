@@ -295,6 +295,10 @@ pub struct StepSettings<const D: usize> {
     /// column it removes a first-step pressure jump at the interface but does not make the run
     /// stable, and at v0 = 0.2 m/s the period error is 0.96 % with it and 0.56 % without.
     pub phase_divergence: bool,
+    /// The GFD orthant tolerance of gas rows (L0), where it differs from
+    /// [`GfdSettings::orthant_tolerance`](crate::gfd::GfdSettings::orthant_tolerance) (which
+    /// then applies to liquid rows only); `None`: the same for every row.
+    pub gas_orthant_tolerance: Option<f64>,
     /// Scale the wall images' pressure offsets of gas particles (`ρ_o g_eff·(r_m − r_o)`,
     /// given by the plugins with the rest density) by `ρ(p_o)/ρ₀`, the gas's current density
     /// by the equation of state, so the Neumann condition `∂p/∂n = ρ g_eff·n` holds for a
@@ -394,6 +398,7 @@ impl<const D: usize> StepSettings<D> {
             pressure_theta: 1.0,
             cross_phase_radius: Some(1.5),
             phase_divergence: false,
+            gas_orthant_tolerance: None,
             gas_ghost_density: true,
             spacing_weighted_interface: true,
             gas_volume_weighting: true,
@@ -451,6 +456,11 @@ impl<const D: usize> StepSettings<D> {
         }
         if self.phases.is_empty() {
             return bad("phases", 0.0, "at least one phase");
+        }
+        if let Some(t) = self.gas_orthant_tolerance
+            && !(0.0..1.0).contains(&t)
+        {
+            return bad("gas_orthant_tolerance", t, "an offset in [0, 1) L0");
         }
         for p in &self.phases {
             if !(p.density.is_finite() && p.density > 0.0) {

@@ -60,6 +60,27 @@ fn pair_density<const D: usize>(
     (si * ri + sj * rj) / (si + sj)
 }
 
+/// The GFD neighbour selection of a step: cross-phase neighbours within `reach` only (method
+/// notes §2), and gas rows with their own orthant tolerance.
+struct PhaseSelection<'p> {
+    phase: &'p [crate::particles::PhaseId],
+    reach: Option<f64>,
+    gas: [bool; crate::settings::MAX_PHASES],
+    gas_tolerance: Option<f64>,
+}
+
+impl crate::gfd::Selection for PhaseSelection<'_> {
+    fn keep(&self, i: usize, j: usize, r: f64) -> bool {
+        self.reach
+            .is_none_or(|reach| self.phase[i] == self.phase[j] || r <= reach)
+    }
+
+    fn orthant_tolerance(&self, i: usize) -> Option<f64> {
+        self.gas_tolerance
+            .filter(|_| self.gas.get(self.phase[i].0 as usize) == Some(&true))
+    }
+}
+
 /// The stages of a step, for per-stage timing.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Stage {
@@ -749,17 +770,21 @@ impl<'a, const D: usize, S: LinearSolver> Simulation<'a, D, S> {
     fn fits(&mut self) -> Result<GfdReport, KernelError> {
         let phase = self.particles.phase_all();
         let points = self.particles.position_all();
-        match self.settings.cross_phase_radius {
-            Some(radius) => {
-                let reach = radius * self.settings.spacing;
-                self.gfd.fit_with(points, self.particles.len(), |i, j, r| {
-                    phase[i] == phase[j] || r <= reach
-                })
-            }
-            None => self
-                .gfd
-                .fit_with(points, self.particles.len(), |_, _, _| true),
+        let reach = self
+            .settings
+            .cross_phase_radius
+            .map(|radius| radius * self.settings.spacing);
+        let mut gas = [false; crate::settings::MAX_PHASES];
+        for (k, p) in self.settings.phases.iter().enumerate() {
+            gas[k] = p.model != PhaseModel::Incompressible;
         }
+        let select = PhaseSelection {
+            phase,
+            reach,
+            gas,
+            gas_tolerance: self.settings.gas_orthant_tolerance,
+        };
+        self.gfd.fit_with(points, self.particles.len(), select)
     }
 
     fn gravity<B: Boundary<D>>(&self, boundary: &mut B, ctx: &BeginContext) -> Vector<D> {

@@ -114,6 +114,9 @@ pub fn settings<const D: usize>(scene: &Scene) -> StepSettings<D> {
     if let Some(t) = n.orthant_tolerance {
         s.gfd.orthant_tolerance = t;
     }
+    if let Some(t) = n.gas_orthant_tolerance {
+        s.gas_orthant_tolerance = Some(t);
+    }
     s.gfd.parallel = scene.solver.threads > 1;
     s
 }

@@ -581,6 +581,10 @@ pub struct Numerics {
     /// (default 1e-9; see `GfdSettings::orthant_tolerance`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub orthant_tolerance: Option<f64>,
+    /// The orthant tolerance of gas rows (L0) where it differs from `orthant_tolerance`
+    /// (default: the same; see `StepSettings::gas_orthant_tolerance`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub gas_orthant_tolerance: Option<f64>,
     /// Order of the particles in memory at the start: `regions` (default: region by region,
     /// row by row) or `z-order` (along a Morton curve over the whole scene, so that particles
     /// near in space are near in memory).
@@ -1325,14 +1329,15 @@ impl Scene {
         {
             e.add("numerics.max_neighbours", m, "must be in 8..=512");
         }
-        if let Some(t) = n.orthant_tolerance
-            && !(t.is_finite() && (0.0..1.0).contains(&t))
-        {
-            e.add(
-                "numerics.orthant_tolerance",
-                t,
-                "must be an offset in [0, 1) L0",
-            );
+        for (name, v) in [
+            ("numerics.orthant_tolerance", n.orthant_tolerance),
+            ("numerics.gas_orthant_tolerance", n.gas_orthant_tolerance),
+        ] {
+            if let Some(t) = v
+                && !(t.is_finite() && (0.0..1.0).contains(&t))
+            {
+                e.add(name, t, "must be an offset in [0, 1) L0");
+            }
         }
     }
 
