@@ -47,8 +47,8 @@ pub struct GfdSettings {
     /// well-conditioned one-sided stencil (at a free surface) stays second order.
     pub require_orthants: bool,
     /// Offset (in L0) below which a neighbour counts as on an axis and fills no orthant
-    /// (default 1e-9). A free-surface particle on a flat top row has its row neighbours at
-    /// dy ≈ 1e-5 L0: with the default they fill the upper orthants, the fit passes as second
+    /// (default 0.5; it was 1e-9). A free-surface particle on a flat top row has its row neighbours at
+    /// dy ≈ 1e-5 L0: with 1e-9 they fill the upper orthants, the fit passes as second
     /// order with ∂²p/∂y² resting on one neighbour two rows down (MPS weight ≈ 0.01), and its
     /// gradient weights grow to ±1200 /m of alternating sign, reading the sideways wiggle of the
     /// layer below as a vertical gradient (diagnosed on the vented sloshing tank at L0 = 0.01:
@@ -75,7 +75,7 @@ impl GfdSettings {
             weight: FitWeight::Mps,
             min_rcond: 1e-6,
             require_orthants: true,
-            orthant_tolerance: 1e-9,
+            orthant_tolerance: 0.5,
         }
     }
 

@@ -567,7 +567,7 @@ pub struct Numerics {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub max_neighbours: Option<usize>,
     /// Offset (L0) below which a GFD neighbour counts as on an axis in the orthant test
-    /// (default 1e-9; see `GfdSettings::orthant_tolerance`).
+    /// (default 0.5; see `GfdSettings::orthant_tolerance`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub orthant_tolerance: Option<f64>,
     /// Order of the particles in memory at the start: `regions` (default: region by region,
