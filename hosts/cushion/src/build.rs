@@ -191,8 +191,11 @@ pub fn setup<const D: usize>(scene: &Scene) -> Setup<D> {
         .map(|m| law_reach(&m.law, scene.end_time))
         .fold(0.0, f64::max);
     let pad = 10.0 * l0 + travel;
-    // Above the walls (2D: y) spray may fly over an open tank: half the walls' height more.
-    let above = if D == 2 { 0.5 * (hi[1] - lo[1]) } else { 0.0 };
+    // Above the walls (2D: y) spray may fly over an open tank: twice the walls' height more
+    // (half the height was too little: in the vented sloshing tank at L0 = 0.01 a particle
+    // thrown up the left wall at 4.5 m/s left the domain 0.82 m up at 7.45 s; its apex is
+    // ≈ 1.3 m).
+    let above = if D == 2 { 2.0 * (hi[1] - lo[1]) } else { 0.0 };
     let domain = Aabb::new(
         Vector::<D>::from_fn(|a, _| lo[a] - pad),
         Vector::<D>::from_fn(|a, _| hi[a] + pad + if a == D - 1 { above } else { 0.0 }),
