@@ -96,6 +96,9 @@ fn particle_leaving_the_domain() {
             // sees the water drain out of the open top).
             "fluid.0.velocity=[0.0, 50.0]",
             "numerics.max_speed=1e9",
+            // Big steps (1 L0 a step): the water leaves the domain (2 m above it) before the
+            // thrown block breaks up and blows up.
+            "time_step.courant=1.0",
             "end_time=0.5",
         ],
         "outside the neighbour-search domain",
