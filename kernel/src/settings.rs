@@ -297,7 +297,10 @@ pub struct StepSettings<const D: usize> {
     pub phase_divergence: bool,
     /// The GFD orthant tolerance of gas rows (L0), where it differs from
     /// [`GfdSettings::orthant_tolerance`](crate::gfd::GfdSettings::orthant_tolerance) (which
-    /// then applies to liquid rows only); `None`: the same for every row.
+    /// then applies to liquid rows only); `None`: the same for every row. Default 1e-9: the
+    /// liquids' 0.5 (against the flat free-surface rows) sends interface gas rows, whose liquid
+    /// neighbours count only within `cross_phase_radius`, to first order, and the 2D water
+    /// injection blows up at 2.33 s.
     pub gas_orthant_tolerance: Option<f64>,
     /// Scale the wall images' pressure offsets of gas particles (`ρ_o g_eff·(r_m − r_o)`,
     /// given by the plugins with the rest density) by `ρ(p_o)/ρ₀`, the gas's current density
@@ -398,7 +401,7 @@ impl<const D: usize> StepSettings<D> {
             pressure_theta: 1.0,
             cross_phase_radius: Some(1.5),
             phase_divergence: false,
-            gas_orthant_tolerance: None,
+            gas_orthant_tolerance: Some(1e-9),
             gas_ghost_density: true,
             spacing_weighted_interface: true,
             gas_volume_weighting: true,

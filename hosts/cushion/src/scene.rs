@@ -578,11 +578,11 @@ pub struct Numerics {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub max_neighbours: Option<usize>,
     /// Offset (L0) below which a GFD neighbour counts as on an axis in the orthant test
-    /// (default 1e-9; see `GfdSettings::orthant_tolerance`).
+    /// (default 0.5; see `GfdSettings::orthant_tolerance`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub orthant_tolerance: Option<f64>,
     /// The orthant tolerance of gas rows (L0) where it differs from `orthant_tolerance`
-    /// (default: the same; see `StepSettings::gas_orthant_tolerance`).
+    /// (default 1e-9; see `StepSettings::gas_orthant_tolerance`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub gas_orthant_tolerance: Option<f64>,
     /// Order of the particles in memory at the start: `regions` (default: region by region,
