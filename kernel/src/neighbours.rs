@@ -188,14 +188,8 @@ impl<'a, const D: usize> NeighbourSearch<'a, D> {
         self.grid.for_each_within(points, centre, radius, visit);
     }
 
-    /// Fill rows `0..rows` with every other point closer than `radius`. Points past `rows`
-    /// (mirror images, say) are found as neighbours but get no row of their own.
-    pub fn build_rows(
-        &mut self,
-        points: &[Vector<D>],
-        rows: usize,
-        radius: f64,
-    ) -> Result<(), KernelError> {
+    /// That `rows` rows over `points` (the slice last binned) fit the table; clears it.
+    fn check_rows(&mut self, points: &[Vector<D>], rows: usize) -> Result<(), KernelError> {
         if rows > points.len() || points.len() != self.grid.binned {
             return Err(KernelError::RowsOutOfRange {
                 rows,
@@ -208,6 +202,18 @@ impl<'a, const D: usize> NeighbourSearch<'a, D> {
             });
         }
         self.table.rows = 0;
+        Ok(())
+    }
+
+    /// Fill rows `0..rows` with every other point closer than `radius`. Points past `rows`
+    /// (mirror images, say) are found as neighbours but get no row of their own.
+    pub fn build_rows(
+        &mut self,
+        points: &[Vector<D>],
+        rows: usize,
+        radius: f64,
+    ) -> Result<(), KernelError> {
+        self.check_rows(points, rows)?;
         for i in 0..rows {
             self.rebuild_row(points, i, radius)?;
         }
@@ -224,18 +230,7 @@ impl<'a, const D: usize> NeighbourSearch<'a, D> {
         rows: usize,
         radius: f64,
     ) -> Result<(), KernelError> {
-        if rows > points.len() || points.len() != self.grid.binned {
-            return Err(KernelError::RowsOutOfRange {
-                rows,
-                points: points.len().min(self.grid.binned),
-            });
-        }
-        if rows > self.table.row_len.len() {
-            return Err(KernelError::CapacityExceeded {
-                capacity: self.table.row_len.len(),
-            });
-        }
-        self.table.rows = 0;
+        self.check_rows(points, rows)?;
         let stride = self.table.max_neighbours;
         let grid = Grid(&self.grid);
         fill_rows(
