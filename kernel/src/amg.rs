@@ -3,8 +3,8 @@
 //! ILU(0)'s iterations double with each halving of the spacing (19 → 40 → 78 on the two-phase
 //! dam break at 9.7 k → 38.6 k → 154.6 k particles), so its cost per step grows like N^1.5. A
 //! multigrid V-cycle removes the long-wave error on coarse levels and keeps the iteration count
-//! nearly flat. The hierarchy is built from the matrix alone (the GFD matrix changes every step,
-//! so every solve builds it again):
+//! nearly flat. The hierarchy is built from the matrix alone and kept for a few solves (the GFD
+//! matrix changes every step; see [`AmgSettings::rebuild_every`]):
 //!
 //! 1. strength: `j` is a strong neighbour of `i` if `|a_ij| ≥ θ √|a_ii a_jj|` (the symmetric
 //!    scaling keeps water rows and air rows, 1000× apart, comparable);
@@ -87,6 +87,19 @@ impl Matrix {
 
     fn end_row(&mut self) {
         self.row_ptr.push(self.col.len() as u32);
+    }
+
+    /// Add `x` at column `c` of the row being built (it started at entry `start`), merging a
+    /// repeated column through `marker` (the entry of each column, `FREE` for none yet).
+    fn accumulate(&mut self, marker: &mut [u32], start: usize, c: u32, x: f64) {
+        let m = marker[c as usize];
+        if m == FREE || (m as usize) < start {
+            marker[c as usize] = self.col.len() as u32;
+            self.col.push(c);
+            self.val.push(x);
+        } else {
+            self.val[m as usize] += x;
+        }
     }
 }
 
@@ -349,16 +362,8 @@ fn prolongator(
     for (i, &d) in diag.iter().enumerate().take(n) {
         let start = p.col.len();
         let mut add = |g: u32, x: f64| {
-            if g == FREE {
-                return;
-            }
-            let m = s.marker[g as usize];
-            if m == FREE || (m as usize) < start {
-                s.marker[g as usize] = p.col.len() as u32;
-                p.col.push(g);
-                p.val.push(x);
-            } else {
-                p.val[m as usize] += x;
+            if g != FREE {
+                p.accumulate(&mut s.marker, start, g, x);
             }
         };
         add(s.aggregate[i], 1.0);
@@ -390,14 +395,7 @@ fn multiply(
         for (&k, &x) in c.iter().zip(v) {
             let (rc, rv) = right.row(k as usize);
             for (&j, &y) in rc.iter().zip(rv) {
-                let m = marker[j as usize];
-                if m == FREE || (m as usize) < start {
-                    marker[j as usize] = out.col.len() as u32;
-                    out.col.push(j);
-                    out.val.push(x * y);
-                } else {
-                    out.val[m as usize] += x * y;
-                }
+                out.accumulate(marker, start, j, x * y);
             }
         }
         out.end_row();
@@ -449,7 +447,7 @@ fn gauss_seidel(a: &CsrView<'_>, diag: &[u32], b: &[f64], x: &mut [f64], forward
 }
 
 impl AmgBiCgStab {
-    /// A solver; the hierarchy is built at each solve.
+    /// A solver; its hierarchy is built at the first solve.
     pub fn new(settings: SolverSettings, amg: AmgSettings) -> Self {
         Self {
             settings,

@@ -154,6 +154,29 @@ pub struct GfdReport {
     pub degenerate: usize,
 }
 
+impl GfdReport {
+    /// Count one stencil of `kind`.
+    fn count(&mut self, kind: StencilKind) {
+        match kind {
+            StencilKind::SecondOrder => self.second_order += 1,
+            StencilKind::Enlarged => self.enlarged += 1,
+            StencilKind::FirstOrder => self.first_order += 1,
+            StencilKind::Degenerate => self.degenerate += 1,
+        }
+    }
+
+    /// The counts of two reports together.
+    #[cfg(feature = "std")]
+    fn merged(self, other: Self) -> Self {
+        Self {
+            second_order: self.second_order + other.second_order,
+            enlarged: self.enlarged + other.enlarged,
+            first_order: self.first_order + other.first_order,
+            degenerate: self.degenerate + other.degenerate,
+        }
+    }
+}
+
 /// Buffer lengths a [`GfdOperator`] needs.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct BufferSizes {
@@ -551,12 +574,7 @@ impl<const D: usize, K: Selection> Fits<'_, '_, '_, D, K> {
         let mut report = GfdReport::default();
         for local in 0..block.len() {
             let kind = self.fit_particle(&mut block, local)?;
-            match kind {
-                StencilKind::SecondOrder => report.second_order += 1,
-                StencilKind::Enlarged => report.enlarged += 1,
-                StencilKind::FirstOrder => report.first_order += 1,
-                StencilKind::Degenerate => report.degenerate += 1,
-            }
+            report.count(kind);
             block.kind[local] = kind;
         }
         Ok(report)
@@ -572,13 +590,7 @@ impl<const D: usize, K: Selection> Fits<'_, '_, '_, D, K> {
         let half = block.len() / 2;
         let (low, high) = block.split(half);
         let (a, b) = rayon::join(|| self.parallel(low), || self.parallel(high));
-        let (a, b) = (a?, b?);
-        Ok(GfdReport {
-            second_order: a.second_order + b.second_order,
-            enlarged: a.enlarged + b.enlarged,
-            first_order: a.first_order + b.first_order,
-            degenerate: a.degenerate + b.degenerate,
-        })
+        Ok(a?.merged(b?))
     }
 
     fn fit_particle(

@@ -62,23 +62,28 @@ fn pair_density<const D: usize>(
 
 /// The GFD neighbour selection of a step: cross-phase neighbours within `reach` only (method
 /// notes §2), and gas rows with their own orthant tolerance.
-struct PhaseSelection<'p> {
+struct PhaseSelection<'p, const D: usize> {
     phase: &'p [crate::particles::PhaseId],
     reach: Option<f64>,
-    gas: [bool; crate::settings::MAX_PHASES],
-    gas_tolerance: Option<f64>,
+    settings: &'p StepSettings<D>,
 }
 
-impl crate::gfd::Selection for PhaseSelection<'_> {
+impl<const D: usize> crate::gfd::Selection for PhaseSelection<'_, D> {
     fn keep(&self, i: usize, j: usize, r: f64) -> bool {
         self.reach
             .is_none_or(|reach| self.phase[i] == self.phase[j] || r <= reach)
     }
 
     fn orthant_tolerance(&self, i: usize) -> Option<f64> {
-        self.gas_tolerance
-            .filter(|_| self.gas.get(self.phase[i].0 as usize) == Some(&true))
+        self.settings
+            .gas_orthant_tolerance
+            .filter(|_| is_gas_phase(self.settings.phase(self.phase[i])))
     }
+}
+
+/// Whether a phase is compressible (a gas).
+fn is_gas_phase(phase: Option<&crate::settings::PhaseProperties>) -> bool {
+    matches!(phase.map(|p| p.model), Some(PhaseModel::Polytropic { .. }))
 }
 
 /// The stages of a step, for per-stage timing.
@@ -774,15 +779,10 @@ impl<'a, const D: usize, S: LinearSolver> Simulation<'a, D, S> {
             .settings
             .cross_phase_radius
             .map(|radius| radius * self.settings.spacing);
-        let mut gas = [false; crate::settings::MAX_PHASES];
-        for (k, p) in self.settings.phases.iter().enumerate() {
-            gas[k] = p.model != PhaseModel::Incompressible;
-        }
         let select = PhaseSelection {
             phase,
             reach,
-            gas,
-            gas_tolerance: self.settings.gas_orthant_tolerance,
+            settings: &self.settings,
         };
         self.gfd.fit_with(points, self.particles.len(), select)
     }
@@ -1318,12 +1318,7 @@ impl<'a, const D: usize, S: LinearSolver> Simulation<'a, D, S> {
 
     /// Whether particle `i` belongs to a compressible phase.
     fn is_gas(&self, i: usize) -> bool {
-        matches!(
-            self.settings
-                .phase(self.particles.phase()[i])
-                .map(|p| p.model),
-            Some(PhaseModel::Polytropic { .. })
-        )
+        is_gas_phase(self.settings.phase(self.particles.phase()[i]))
     }
 
     /// The density of gas particle `i` by the equation of state at its current pressure;
