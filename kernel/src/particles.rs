@@ -460,6 +460,34 @@ impl<'a, const D: usize> Particles<'a, D> {
         Ok(())
     }
 
+    /// Remove fluid particle `i`: the last fluid particle moves into its slot (every other
+    /// keeps its index) and the ghosts are removed (they name their owners by index; the
+    /// next step regenerates them). Returns the particle removed, `None` if `i` is not a
+    /// fluid particle.
+    pub fn swap_remove(&mut self, i: usize) -> Option<NewParticle<D>> {
+        if i >= self.len {
+            return None;
+        }
+        self.ghosts = 0;
+        let removed = NewParticle {
+            position: self.b.position[i],
+            velocity: self.b.velocity[i],
+            phase: self.b.phase[i],
+            rest_density: self.b.rest_density[i],
+        };
+        let last = self.len - 1;
+        self.b.position.swap(i, last);
+        self.b.velocity.swap(i, last);
+        self.b.pressure.swap(i, last);
+        self.b.phase.swap(i, last);
+        self.b.rest_density.swap(i, last);
+        self.b.mass.swap(i, last);
+        self.b.number_density.swap(i, last);
+        self.b.flags.swap(i, last);
+        self.len = last;
+        Some(removed)
+    }
+
     /// Remove every particle and ghost (capacity unchanged).
     pub fn clear(&mut self) {
         self.len = 0;
@@ -526,6 +554,58 @@ mod tests {
         );
         assert_eq!(parts.len(), 2);
         assert_eq!(parts.phase()[1], PhaseId::AIR);
+    }
+
+    #[test]
+    fn swap_remove_moves_the_last_particle_into_the_slot() {
+        let mut pos = [Vector::<2>::zeros(); 3];
+        let mut vel = [Vector::<2>::zeros(); 3];
+        let mut p = [0.0; 3];
+        let mut ph = [PhaseId::WATER; 3];
+        let mut rho = [0.0; 3];
+        let mut m = [0.0; 3];
+        let mut n = [0.0; 3];
+        let mut fl = [ParticleFlags::default(); 3];
+        let mut parts = Particles::new(ParticleBuffers {
+            position: (&mut pos).into(),
+            velocity: (&mut vel).into(),
+            pressure: (&mut p).into(),
+            phase: (&mut ph).into(),
+            rest_density: (&mut rho).into(),
+            mass: (&mut m).into(),
+            number_density: (&mut n).into(),
+            flags: (&mut fl).into(),
+        })
+        .unwrap();
+        for k in 0..3 {
+            let x = k as f64;
+            parts
+                .push(NewParticle {
+                    position: Vector::<2>::new(x, 0.0),
+                    velocity: Vector::<2>::new(0.0, x),
+                    phase: if k == 2 { PhaseId::AIR } else { PhaseId::WATER },
+                    rest_density: 1000.0 + x,
+                })
+                .unwrap();
+            let f = parts.fields_mut();
+            f.pressure[k] = 10.0 * x;
+            f.mass[k] = 100.0 * x;
+        }
+        let gone = parts.swap_remove(0).unwrap();
+        assert_eq!(gone.position, Vector::<2>::new(0.0, 0.0));
+        assert_eq!(gone.rest_density, 1000.0);
+        assert_eq!(parts.len(), 2);
+        // Slot 0 holds what was particle 2, every field of it; particle 1 is untouched.
+        assert_eq!(parts.position()[0], Vector::<2>::new(2.0, 0.0));
+        assert_eq!(parts.velocity()[0], Vector::<2>::new(0.0, 2.0));
+        assert_eq!(parts.pressure()[0], 20.0);
+        assert_eq!(parts.mass()[0], 200.0);
+        assert_eq!(parts.phase()[0], PhaseId::AIR);
+        assert_eq!(parts.rest_density()[0], 1002.0);
+        assert_eq!(parts.position()[1], Vector::<2>::new(1.0, 0.0));
+        assert_eq!(parts.swap_remove(2), None);
+        assert_eq!(parts.swap_remove(1).map(|q| q.rest_density), Some(1001.0));
+        assert_eq!(parts.len(), 1);
     }
 
     #[test]

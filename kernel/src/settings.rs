@@ -358,6 +358,15 @@ pub struct StepSettings<const D: usize> {
     pub density_filter: bool,
     /// A particle faster than this (m/s) stops the step with an error: a blow-up guard.
     pub max_speed: f64,
+    /// Retire fluid particles that leave the neighbour-search domain instead of stopping the
+    /// run (off by default). At the end of a step a particle less than one L0 inside the
+    /// domain's edge (where the next predictor could carry it out) is removed, counted in
+    /// [`StepReport::retired`](crate::step::StepReport::retired) by phase, and the stencils
+    /// are rebuilt at the new positions. For open tanks whose spray is thrown over a wall: the
+    /// mass it carries is lost, which the report shows. Off, a particle leaving the domain is
+    /// an error ([`KernelError::OutsideDomain`]), as it must be in a closed tank, where it
+    /// means a particle escaped a wall.
+    pub retire_outside: bool,
     /// Parameters of the collision guard (used when [`Effects::COLLISION`] is on).
     pub collision: Collision,
     /// Parameters of particle shifting (used when [`Effects::SHIFTING`] is on).
@@ -408,6 +417,7 @@ impl<const D: usize> StepSettings<D> {
             surface_taper: None,
             density_filter: false,
             max_speed: 100.0,
+            retire_outside: false,
             collision: Collision::default(),
             shifting: Shifting::default(),
             ballistic_below: 4,

@@ -24,8 +24,8 @@ use crate::gfd::{GfdBuffers, GfdOperator, GfdReport};
 use crate::linsolve::{Csr, CsrBuffers, LinearSolver, SolveError, SolveInfo};
 use crate::particles::{ParticleFlags, Particles};
 use crate::settings::{
-    DensityEstimate, Effects, EosClosure, PhaseDensity, PhaseModel, PpeSource, StepSettings,
-    TimeStep,
+    DensityEstimate, Effects, EosClosure, MAX_PHASES, PhaseDensity, PhaseModel, PpeSource,
+    StepSettings, TimeStep,
 };
 use crate::slots::Slots;
 use crate::weight;
@@ -197,6 +197,9 @@ pub struct StepReport {
     pub max_speed: f64,
     /// Largest |ρ* − ρ₀|/ρ₀ over incompressible, non-surface particles.
     pub max_density_error: f64,
+    /// Fluid particles removed at the end of the step for leaving the domain, by phase index
+    /// (with [`StepSettings::retire_outside`]).
+    pub retired: [usize; MAX_PHASES],
     /// Time spent per [`Stage`] (ns; zeros with the `()` clock).
     pub stage_ns: [u64; STAGES],
 }
@@ -924,6 +927,9 @@ impl<'a, const D: usize, S: LinearSolver> Simulation<'a, D, S> {
         self.time += dt;
         self.steps += 1;
         report.time = self.time;
+        if self.settings.retire_outside {
+            report.retired = self.retire_outside(boundary)?;
+        }
         if caps.contains(Capabilities::OBSERVE) {
             boundary.observe(&ObserveContext {
                 time: ctx.time,
@@ -934,6 +940,46 @@ impl<'a, const D: usize, S: LinearSolver> Simulation<'a, D, S> {
         }
         lap(Stage::Finish, clock, &mut report);
         Ok(report)
+    }
+
+    /// Remove the fluid particles less than one L0 inside the domain's edge (see
+    /// [`StepSettings::retire_outside`]); if any were, rebuild ghosts and stencils at the
+    /// current positions, which the next predictor's viscous term reads.
+    fn retire_outside<B: Boundary<D>>(
+        &mut self,
+        boundary: &mut B,
+    ) -> Result<[usize; MAX_PHASES], StepError> {
+        let mut retired = [0; MAX_PHASES];
+        let l0 = self.settings.spacing;
+        let domain = *self.gfd.search().domain();
+        let inside = |p: &Vector<D>| {
+            (0..D).all(|k| p[k] >= domain.min[k] + l0 && p[k] <= domain.max[k] - l0)
+        };
+        let mut i = 0;
+        while i < self.particles.len() {
+            if inside(&self.particles.position()[i]) {
+                i += 1;
+                continue;
+            }
+            // The last particle moves into slot i: so do its per-particle work entries.
+            let last = self.particles.len() - 1;
+            self.work.density.swap(i, last);
+            self.work.old_gradient.swap(i, last);
+            if let Some(p) = self.particles.swap_remove(i)
+                && let Some(count) = retired.get_mut(p.phase.0 as usize)
+            {
+                *count += 1;
+            }
+        }
+        if retired.iter().any(|&c| c > 0) {
+            let ctx = self.begin_context(0.0);
+            let gravity = self.gravity(boundary, &ctx);
+            self.make_ghosts(boundary, ctx.time, gravity)?;
+            self.stencils()?;
+            let n = self.particles.len();
+            self.work.predicted[..n].copy_from_slice(self.particles.position());
+        }
+        Ok(retired)
     }
 
     /// Eqs. 3–4 with the viscous term of Eq. A11: `v* = v + Δt (ν∇²v + g)`, `r* = r + Δt v*`.

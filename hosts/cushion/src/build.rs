@@ -108,6 +108,9 @@ pub fn settings<const D: usize>(scene: &Scene) -> StepSettings<D> {
     if let Some(v) = n.max_speed {
         s.max_speed = v;
     }
+    if let Some(r) = n.retire_outside {
+        s.retire_outside = r;
+    }
     if let Some(f) = n.density_filter {
         s.density_filter = f;
     }

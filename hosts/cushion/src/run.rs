@@ -544,6 +544,15 @@ struct SolverSummary {
     max_residual: f64,
 }
 
+/// Particles of one phase retired for leaving the domain.
+#[derive(Serialize)]
+struct Retired {
+    particles: usize,
+    /// Retired over the phase's particles at the start (its mass lost, particles being of
+    /// equal volume at the start).
+    share_of_initial: f64,
+}
+
 #[derive(Serialize)]
 struct Summary<'a> {
     scene: &'a str,
@@ -554,6 +563,9 @@ struct Summary<'a> {
     status: &'static str,
     error: Option<String>,
     particles: BTreeMap<String, usize>,
+    /// Particles retired for leaving the domain (`numerics.retire_outside`), by phase.
+    #[serde(skip_serializing_if = "BTreeMap::is_empty")]
+    retired: BTreeMap<String, Retired>,
     particles_total: usize,
     effects: Vec<&'static str>,
     steps: u64,
@@ -674,6 +686,8 @@ struct Totals {
     output_ns: u64,
     max_speed: f64,
     max_eos_gap: f64,
+    /// Particles retired for leaving the domain, by phase index.
+    retired: [usize; cushion_kernel::settings::MAX_PHASES],
 }
 
 impl Totals {
@@ -687,6 +701,9 @@ impl Totals {
         }
         self.max_speed = self.max_speed.max(r.max_speed);
         self.max_eos_gap = self.max_eos_gap.max(r.max_eos_gap);
+        for (t, k) in self.retired.iter_mut().zip(r.retired) {
+            *t += k;
+        }
     }
 }
 
@@ -737,6 +754,17 @@ impl Progress {
                     self.last_line = Instant::now();
                 }
             }
+        }
+    }
+
+    /// A line on stderr that does not break the bar.
+    fn note(&self, line: &str) {
+        if self.quiet {
+            return;
+        }
+        match &self.bar {
+            Some(b) => b.println(line),
+            None => eprintln!("{line}"),
         }
     }
 
@@ -944,6 +972,12 @@ fn drive<const D: usize, S: LinearSolver, B: Boundary<D>>(
         }
         let report = match sim.step_timed(&mut plugins, &mut clock) {
             Ok(r) => {
+                if r.retired.iter().any(|&k| k > 0) && totals.retired.iter().all(|&k| k == 0) {
+                    progress.note(&format!(
+                        "t = {:.4} s: a particle left the domain and was retired (numerics.retire_outside); the summary counts them",
+                        r.time
+                    ));
+                }
                 totals.add(&r);
                 r
             }
@@ -1082,6 +1116,22 @@ fn drive<const D: usize, S: LinearSolver, B: Boundary<D>>(
             .count();
         particles.insert(ph.name.clone(), n);
     }
+    let retired: BTreeMap<String, Retired> = scene
+        .phases
+        .iter()
+        .zip(totals.retired)
+        .filter(|(_, k)| sim.settings().retire_outside || *k > 0)
+        .map(|(ph, k)| {
+            let now = particles.get(&ph.name).copied().unwrap_or(0);
+            (
+                ph.name.clone(),
+                Retired {
+                    particles: k,
+                    share_of_initial: k as f64 / (now + k).max(1) as f64,
+                },
+            )
+        })
+        .collect();
     let stage_total: u64 = totals.stage_ns.iter().sum::<u64>() + totals.output_ns;
     let steps = totals.steps.max(1) as f64;
     let summary = Summary {
@@ -1101,6 +1151,7 @@ fn drive<const D: usize, S: LinearSolver, B: Boundary<D>>(
         },
         particles_total: sim.particles().len(),
         particles,
+        retired,
         effects: scene.effects.iter().map(|e| e.name()).collect(),
         steps: totals.steps,
         simulated_time_s: sim.time(),
@@ -1181,6 +1232,13 @@ fn print_summary(s: &Summary<'_>, out: &Path) {
     );
     if let Some(e) = &s.error {
         println!("error: {e}");
+    }
+    for (phase, r) in &s.retired {
+        println!(
+            "retired (left the domain): {phase} {} particles, {:.3} % of its initial mass",
+            r.particles,
+            100.0 * r.share_of_initial
+        );
     }
     let stages: Vec<String> = s
         .stages

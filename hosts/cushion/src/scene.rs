@@ -574,6 +574,11 @@ pub struct Numerics {
     /// A particle faster than this stops the run as blowing up (m/s; default 100).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub max_speed: Option<f64>,
+    /// Retire particles that leave the neighbour-search domain (spray thrown over an open
+    /// tank's wall) instead of stopping the run; the summary counts them by phase (default
+    /// false: leaving the domain is an error). See `StepSettings::retire_outside`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub retire_outside: Option<bool>,
     /// Neighbours per particle the buffers hold (default 64 in 2D, 24 in 1D).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub max_neighbours: Option<usize>,
