@@ -183,6 +183,14 @@ pub struct Shifting {
     /// Whether compressible particles are shifted too. A gas's spacing is its density, so this
     /// smooths real density variations (by `D ∇²C` per step) along with the disorder.
     pub gas: bool,
+    /// Count every phase in the concentration and shift particles next to another phase
+    /// freely (only free-surface particles keep to the surface's tangent). Off (default), the
+    /// concentration counts the particle's own phase and an interface particle moves only
+    /// along the interface, so a gap that opens between the phases is invisible to shifting
+    /// and stays; on, the particles around it are shifted into it. The price: a liquid
+    /// particle shifted across the interface moves the interface, so the liquid's volume
+    /// drifts (measured in the hard-cases note of issue 8).
+    pub across_phases: bool,
 }
 
 impl Default for Shifting {
@@ -192,6 +200,7 @@ impl Default for Shifting {
             clustering: 0.2,
             max_shift: 0.1,
             gas: false,
+            across_phases: false,
         }
     }
 }

@@ -1625,7 +1625,8 @@ impl<'a, const D: usize, S: LinearSolver> Simulation<'a, D, S> {
     /// Only incompressible particles move (a gas's spacing is its density) unless
     /// `Shifting::gas` is set; the concentration
     /// counts neighbours of the particle's own phase, and a particle next to another phase is
-    /// treated like a free-surface particle (its shift is kept along the interface).
+    /// treated like a free-surface particle (its shift is kept along the interface), unless
+    /// `Shifting::across_phases` is set (every phase counts, only the free surface bounds).
     /// Pass 1 puts ∇C of every particle in the first half of `work.shift`; pass 2 turns it into
     /// the shift, in the second half; pass 3 applies it. `old_position` keeps `r^k` for the
     /// plugins' `constrain`.
@@ -1640,11 +1641,14 @@ impl<'a, const D: usize, S: LinearSolver> Simulation<'a, D, S> {
         let n_cap = self.work.shift.len() / 2;
         let p = self.particles.position_all();
         let phase = self.particles.phase_all();
+        let across = sh.across_phases;
+        // Whether j counts in i's concentration (and its bounding normal).
+        let counts = |i: usize, j: usize| across || phase[j] == phase[i];
         for i in 0..n {
             let mut grad = Vector::<D>::zeros();
             for &j in self.gfd.neighbours(i) {
                 let j = j as usize;
-                if phase[j] != phase[i] {
+                if !counts(i, j) {
                     continue;
                 }
                 let rij = p[i] - p[j];
@@ -1665,14 +1669,15 @@ impl<'a, const D: usize, S: LinearSolver> Simulation<'a, D, S> {
         let flags = self.particles.flags();
         let v = self.particles.velocity();
         let cap = sh.max_shift * l0;
-        // On the free surface or next to another phase.
+        // On the free surface or (unless shifted across phases) next to another phase.
         let bounding = |i: usize| {
             flags[i].contains(ParticleFlags::FREE_SURFACE)
-                || self
-                    .gfd
-                    .neighbours(i)
-                    .iter()
-                    .any(|&j| phase[j as usize] != phase[i])
+                || !across
+                    && self
+                        .gfd
+                        .neighbours(i)
+                        .iter()
+                        .any(|&j| phase[j as usize] != phase[i])
         };
         for i in 0..n {
             let mut d = Vector::<D>::zeros();
@@ -1685,7 +1690,7 @@ impl<'a, const D: usize, S: LinearSolver> Simulation<'a, D, S> {
                     let mut normal = grad;
                     for &j in self.gfd.neighbours(i) {
                         let j = j as usize;
-                        if j < n && phase[j] == phase[i] && bounding(j) {
+                        if j < n && counts(i, j) && bounding(j) {
                             normal += self.work.shift[j];
                         }
                     }

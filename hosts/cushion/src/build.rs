@@ -6,13 +6,15 @@ use cushion_boundaries::{
 };
 use cushion_kernel::particles::{NewParticle, PhaseId};
 use cushion_kernel::settings::{
-    Effects, EosClosure, PhaseModel, PhaseProperties, PpeSource, StepSettings, TimeStep,
+    Effects, EosClosure, PhaseDensity, PhaseModel, PhaseProperties, PpeSource, StepSettings,
+    TimeStep,
 };
 use cushion_kernel::step::Capacity;
 use cushion_kernel::{Aabb, Vector};
 
 use crate::scene::{
-    ClosureKind, Effect, MotionLaw, Scene, Side, SlipKind, SourceKind, TimeStepRule,
+    ClosureKind, Effect, MotionLaw, PhaseDensityKind, Scene, Side, SlipKind, SourceKind,
+    TimeStepRule,
 };
 
 /// A vector of dimension `D` from scene components (validated to have `D`).
@@ -107,6 +109,19 @@ pub fn settings<const D: usize>(scene: &Scene) -> StepSettings<D> {
     }
     if let Some(v) = n.max_speed {
         s.max_speed = v;
+    }
+    if let Some(r) = n.cross_phase_radius {
+        s.cross_phase_radius = Some(r);
+    }
+    if let Some(d) = n.phase_density {
+        s.phase_density = match d {
+            PhaseDensityKind::AllPhases => PhaseDensity::AllPhases,
+            PhaseDensityKind::OwnPhaseLiquids => PhaseDensity::OwnPhaseLiquids,
+            PhaseDensityKind::OwnPhase => PhaseDensity::OwnPhase,
+        };
+    }
+    if let Some(a) = n.shift_across_phases {
+        s.shifting.across_phases = a;
     }
     if let Some(r) = n.retire_outside {
         s.retire_outside = r;

@@ -595,6 +595,32 @@ pub struct Numerics {
     /// near in space are near in memory).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub order: Option<ParticleOrder>,
+    /// Neighbours of another phase are kept only within this radius (L0; default 1.5, the
+    /// first layer); the support radius re (2.1) or more keeps every neighbour, as the paper's
+    /// Eqs. 12–13 (see `StepSettings::cross_phase_radius`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub cross_phase_radius: Option<f64>,
+    /// Which neighbours the density sum of Eq. 6 counts: `own-phase-liquids` (default),
+    /// `all-phases` (the paper's Eq. 6) or `own-phase` (see `StepSettings::phase_density`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub phase_density: Option<PhaseDensityKind>,
+    /// With the `shifting` effect: count every phase in the concentration and shift particles
+    /// next to another phase freely, so gaps opening between the phases close (default false;
+    /// see `Shifting::across_phases`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub shift_across_phases: Option<bool>,
+}
+
+/// Which neighbours the density sum counts.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum PhaseDensityKind {
+    /// Every neighbour (the paper's Eq. 6).
+    AllPhases,
+    /// Liquids their own phase, gases every phase.
+    OwnPhaseLiquids,
+    /// Every particle its own phase.
+    OwnPhase,
 }
 
 /// Order of the particles in memory at the start.
@@ -1333,6 +1359,15 @@ impl Scene {
             && !(8..=512).contains(&m)
         {
             e.add("numerics.max_neighbours", m, "must be in 8..=512");
+        }
+        if let Some(r) = n.cross_phase_radius
+            && !(r.is_finite() && r >= 1.0 && r <= 10.0)
+        {
+            e.add(
+                "numerics.cross_phase_radius",
+                r,
+                "must be in [1, 10] L0 (2.1 or more keeps every neighbour)",
+            );
         }
         for (name, v) in [
             ("numerics.orthant_tolerance", n.orthant_tolerance),
