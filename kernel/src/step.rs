@@ -1679,11 +1679,11 @@ impl<'a, const D: usize, S: LinearSolver> Simulation<'a, D, S> {
                         .iter()
                         .any(|&j| phase[j as usize] != phase[i])
         };
-        for i in 0..n {
+        for (i, vi) in v.iter().enumerate() {
             let mut d = Vector::<D>::zeros();
             if !self.is_fragment(i, few) && (sh.gas || !self.is_gas(i)) {
                 let grad = self.work.shift[i];
-                let mut shift = -grad * (sh.coefficient * h * v[i].norm() * dt);
+                let mut shift = -grad * (sh.coefficient * h * vi.norm() * dt);
                 if bounding(i) {
                     // Normal: the summed ∇C of the bounding particles around (it points into
                     // the fluid; only its line matters).
