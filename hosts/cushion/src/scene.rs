@@ -1361,7 +1361,7 @@ impl Scene {
             e.add("numerics.max_neighbours", m, "must be in 8..=512");
         }
         if let Some(r) = n.cross_phase_radius
-            && !(r.is_finite() && r >= 1.0 && r <= 10.0)
+            && !(r.is_finite() && (1.0..=10.0).contains(&r))
         {
             e.add(
                 "numerics.cross_phase_radius",
