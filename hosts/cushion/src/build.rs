@@ -111,7 +111,8 @@ pub fn settings<const D: usize>(scene: &Scene) -> StepSettings<D> {
         s.max_speed = v;
     }
     if let Some(r) = n.cross_phase_radius {
-        s.cross_phase_radius = Some(r);
+        // At or past the largest support a stencil is enlarged to, nothing is left out.
+        s.cross_phase_radius = (r * l0 < s.gfd.max_support).then_some(r);
     }
     if let Some(d) = n.phase_density {
         s.phase_density = match d {

@@ -596,8 +596,9 @@ pub struct Numerics {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub order: Option<ParticleOrder>,
     /// Neighbours of another phase are kept only within this radius (L0; default 1.5, the
-    /// first layer); the support radius re (2.1) or more keeps every neighbour, as the paper's
-    /// Eqs. 12–13 (see `StepSettings::cross_phase_radius`).
+    /// first layer); 3.1 (the largest support an ill-conditioned stencil is enlarged to) or
+    /// more keeps every neighbour, as the paper's Eqs. 12–13 (see
+    /// `StepSettings::cross_phase_radius`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub cross_phase_radius: Option<f64>,
     /// Which neighbours the density sum of Eq. 6 counts: `own-phase-liquids` (default),
@@ -1366,7 +1367,7 @@ impl Scene {
             e.add(
                 "numerics.cross_phase_radius",
                 r,
-                "must be in [1, 10] L0 (2.1 or more keeps every neighbour)",
+                "must be in [1, 10] L0 (3.1 or more keeps every neighbour)",
             );
         }
         for (name, v) in [
