@@ -51,8 +51,10 @@ fn the_collapsing_step_under_air_runs_with_the_interface_switches() {
         "two-layer step with the interface switches: 2 s completed, air mean {:+.0} Pa gauge at the end, largest speed {speed:.2} m/s",
         air - 101_325.0
     );
+    // No particle faster than a fall through the whole box, √(2 g 0.3 m) = 2.43 m/s.
+    let bound = (2.0f64 * 9.81 * 0.3).sqrt();
     assert!(
-        air.is_finite() && speed.is_finite() && speed < 5.0,
+        air.is_finite() && speed.is_finite() && speed < bound,
         "{text}"
     );
 }
