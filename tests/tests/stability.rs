@@ -9,10 +9,13 @@
 //! particles next to the moving wall pair up), pocket within 0.43 % of the law; piston at twice
 //! the amplitude: closest pair 0.141 L0, kinetic energy 0.48 of the acoustic energy put in; 2D
 //! injection to 2 s: closest pair 0.80 L0, water volume 0.038 %, pocket within 0.07 %.
-//! Not in the suite because they do not run (the hard-cases issue's note): the 2P dam break
-//! through the plunge (blows up at 0.13 s), sloshing through the first impacts (2.9–3.2 s at
-//! L0 = 0.01), a moving interface at density ratio 1000 / viscosity ratio 50 (a 3 cm water step
-//! under air collapses at 0.072 s).
+//! Not in the suite because they do not run or do not hold the invariants (the hard-cases
+//! issue's note): the 2P dam break through the plunge (with the interface switches of its scene
+//! it reaches 1.58 s at L0 = 0.04 m but blows up at 0.62 s at 0.02, the front's impact on the
+//! right wall), sloshing with air through the first impacts (3.4 s at L0 = 0.01), a moving
+//! interface at density ratio 1000 / viscosity ratio 50 (a 3 cm water step under air: blows up
+//! at 0.075 s with the defaults; runs 2 s with the interface switches, hosts/cushion/tests/
+//! interface.rs, but its water volume grows 1.7 %, beyond the suite's 1 %).
 
 use cushion_cases::stability::{StabilityReport, Watch};
 use cushion_cases::tube::{self, AirTubeSettings, CompressionSettings};
