@@ -518,27 +518,51 @@ impl<'a, const D: usize> Particles<'a, D> {
 mod tests {
     use super::*;
 
+    /// Stack buffers for `N` particles.
+    struct Stack<const N: usize> {
+        pos: [Vector<2>; N],
+        vel: [Vector<2>; N],
+        p: [f64; N],
+        ph: [PhaseId; N],
+        rho: [f64; N],
+        m: [f64; N],
+        n: [f64; N],
+        fl: [ParticleFlags; N],
+    }
+
+    impl<const N: usize> Stack<N> {
+        fn new() -> Self {
+            Self {
+                pos: [Vector::<2>::zeros(); N],
+                vel: [Vector::<2>::zeros(); N],
+                p: [0.0; N],
+                ph: [PhaseId::WATER; N],
+                rho: [0.0; N],
+                m: [0.0; N],
+                n: [0.0; N],
+                fl: [ParticleFlags::default(); N],
+            }
+        }
+
+        fn particles(&mut self) -> Particles<'_, 2> {
+            Particles::new(ParticleBuffers {
+                position: (&mut self.pos).into(),
+                velocity: (&mut self.vel).into(),
+                pressure: (&mut self.p).into(),
+                phase: (&mut self.ph).into(),
+                rest_density: (&mut self.rho).into(),
+                mass: (&mut self.m).into(),
+                number_density: (&mut self.n).into(),
+                flags: (&mut self.fl).into(),
+            })
+            .unwrap()
+        }
+    }
+
     #[test]
     fn push_past_capacity_hands_the_particle_back() {
-        let mut pos = [Vector::<2>::zeros(); 2];
-        let mut vel = [Vector::<2>::zeros(); 2];
-        let mut p = [0.0; 2];
-        let mut ph = [PhaseId::WATER; 2];
-        let mut rho = [0.0; 2];
-        let mut m = [0.0; 2];
-        let mut n = [0.0; 2];
-        let mut fl = [ParticleFlags::default(); 2];
-        let mut parts = Particles::new(ParticleBuffers {
-            position: (&mut pos).into(),
-            velocity: (&mut vel).into(),
-            pressure: (&mut p).into(),
-            phase: (&mut ph).into(),
-            rest_density: (&mut rho).into(),
-            mass: (&mut m).into(),
-            number_density: (&mut n).into(),
-            flags: (&mut fl).into(),
-        })
-        .unwrap();
+        let mut stack = Stack::<2>::new();
+        let mut parts = stack.particles();
         let np = NewParticle {
             position: Vector::<2>::new(1.0, 2.0),
             velocity: Vector::<2>::zeros(),
@@ -558,25 +582,8 @@ mod tests {
 
     #[test]
     fn swap_remove_moves_the_last_particle_into_the_slot() {
-        let mut pos = [Vector::<2>::zeros(); 3];
-        let mut vel = [Vector::<2>::zeros(); 3];
-        let mut p = [0.0; 3];
-        let mut ph = [PhaseId::WATER; 3];
-        let mut rho = [0.0; 3];
-        let mut m = [0.0; 3];
-        let mut n = [0.0; 3];
-        let mut fl = [ParticleFlags::default(); 3];
-        let mut parts = Particles::new(ParticleBuffers {
-            position: (&mut pos).into(),
-            velocity: (&mut vel).into(),
-            pressure: (&mut p).into(),
-            phase: (&mut ph).into(),
-            rest_density: (&mut rho).into(),
-            mass: (&mut m).into(),
-            number_density: (&mut n).into(),
-            flags: (&mut fl).into(),
-        })
-        .unwrap();
+        let mut stack = Stack::<3>::new();
+        let mut parts = stack.particles();
         for k in 0..3 {
             let x = k as f64;
             parts
