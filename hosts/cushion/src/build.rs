@@ -124,6 +124,9 @@ pub fn settings<const D: usize>(scene: &Scene) -> StepSettings<D> {
     if let Some(a) = n.shift_across_phases {
         s.shifting.across_phases = a;
     }
+    if let Some(a) = n.shifting_coefficient {
+        s.shifting.coefficient = a;
+    }
     if let Some(r) = n.retire_outside {
         s.retire_outside = r;
     }

@@ -610,6 +610,10 @@ pub struct Numerics {
     /// see `Shifting::across_phases`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub shift_across_phases: Option<bool>,
+    /// With the `shifting` effect: the coefficient A of the shift `D = A h |v| Δt` (default 2,
+    /// Lind et al. use 1–6; at most 10; see `Shifting::coefficient`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub shifting_coefficient: Option<f64>,
 }
 
 /// Which neighbours the density sum counts.
@@ -1360,6 +1364,11 @@ impl Scene {
             && !(8..=512).contains(&m)
         {
             e.add("numerics.max_neighbours", m, "must be in 8..=512");
+        }
+        if let Some(a) = n.shifting_coefficient
+            && !(a.is_finite() && (0.0..=10.0).contains(&a))
+        {
+            e.add("numerics.shifting_coefficient", a, "must be in [0, 10]");
         }
         if let Some(r) = n.cross_phase_radius
             && !(r.is_finite() && (1.0..=10.0).contains(&r))
