@@ -2,6 +2,8 @@
 //! the scene, and the host stops cleanly, writes a final frame marked failed and the summary
 //! with the error, and exits 1.
 
+mod common;
+
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
@@ -14,21 +16,10 @@ fn scratch(name: &str) -> PathBuf {
 /// Run `scene` with `sets`; check the clean failure and that the error says `needle`.
 fn fault(name: &str, scene: &str, sets: &[&str], needle: &str) {
     let out = scratch(&format!("fault_{name}"));
-    let mut args = vec!["run", scene, "--out", out.to_str().expect("path")];
-    for s in sets {
-        args.extend(["--set", s]);
-    }
-    let o = Command::new(env!("CARGO_BIN_EXE_cushion"))
-        .args(&args)
-        .output()
-        .expect("cushion runs");
+    let (o, summary) = common::run_scene(scene, &out, sets);
     let text = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(1), "{name}: {text}");
     assert!(text.contains(needle), "{name}: `{needle}` not in {text}");
-    let summary: serde_json::Value = serde_json::from_str(
-        &std::fs::read_to_string(out.join("summary.json")).expect("summary written"),
-    )
-    .expect("summary is JSON");
     assert_eq!(summary["status"], "failed", "{name}");
     assert!(
         summary["error"].as_str().expect("error").contains(needle),

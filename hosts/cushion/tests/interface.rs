@@ -6,8 +6,9 @@
 //! issue's note: the water's volume grows (≈ 1.7 % at 2 s) and the air, squeezed by it, reads
 //! several kPa above its initial pressure.
 
+mod common;
+
 use std::path::Path;
-use std::process::Command;
 
 #[test]
 fn the_collapsing_step_under_air_runs_with_the_interface_switches() {
@@ -15,34 +16,20 @@ fn the_collapsing_step_under_air_runs_with_the_interface_switches() {
     let _ = std::fs::remove_dir_all(&out);
     let scene =
         Path::new(env!("CARGO_MANIFEST_DIR")).join("../../docs/reproducers/two-layer-step.toml");
-    let o = Command::new(env!("CARGO_BIN_EXE_cushion"))
-        .args([
-            "run",
-            scene.to_str().expect("path"),
-            "--out",
-            out.to_str().expect("path"),
-            "--set",
+    let (o, summary) = common::run_scene(
+        scene.to_str().expect("path"),
+        &out,
+        &[
             r#"effects=["gravity","viscosity","second-phase","compressibility","shifting","collision"]"#,
-            "--set",
             "numerics.shift_gas=true",
-            "--set",
             "walls.guard=0.5",
-            "--set",
             "numerics.shift_across_phases=true",
-            "--set",
             "numerics.cross_phase_radius=3.1",
-            "--set",
             r#"numerics.phase_density="all-phases""#,
-            "--set",
             "output.frame_every=0",
-        ])
-        .output()
-        .expect("cushion runs");
+        ],
+    );
     let text = String::from_utf8_lossy(&o.stdout);
-    let summary: serde_json::Value = serde_json::from_str(
-        &std::fs::read_to_string(out.join("summary.json")).expect("summary written"),
-    )
-    .expect("summary is JSON");
     assert_eq!(summary["status"], "completed", "{text}");
     assert_eq!(o.status.code(), Some(0));
     let air = summary["probes_last"]["air mean"].as_f64().expect("probe");

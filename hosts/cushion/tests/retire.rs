@@ -2,8 +2,10 @@
 //! neighbour-search domain, counted in the summary, and the tank's water runs on; without the
 //! option the same scene stops with the domain error.
 
+mod common;
+
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Output;
 
 /// Still water 0.3 m deep in an open 1 × 0.8 m tank, and a 0.2 × 0.04 m block (20 particles at
 /// L0 = 0.02 m) thrown straight up at 20 m/s from 0.5 m: it leaves the domain (1.6 m above the
@@ -55,25 +57,7 @@ fn scratch(name: &str) -> PathBuf {
 fn run(dir: &Path, sets: &[&str]) -> (Output, serde_json::Value) {
     let scene = dir.join("thrown.toml");
     std::fs::write(&scene, THROWN).expect("scene written");
-    let out = dir.join("out");
-    let mut args = vec![
-        "run",
-        scene.to_str().expect("path"),
-        "--out",
-        out.to_str().expect("path"),
-    ];
-    for s in sets {
-        args.extend(["--set", s]);
-    }
-    let o = Command::new(env!("CARGO_BIN_EXE_cushion"))
-        .args(&args)
-        .output()
-        .expect("cushion runs");
-    let summary = serde_json::from_str(
-        &std::fs::read_to_string(out.join("summary.json")).expect("summary written"),
-    )
-    .expect("summary is JSON");
-    (o, summary)
+    common::run_scene(scene.to_str().expect("path"), &dir.join("out"), sets)
 }
 
 #[test]
