@@ -127,6 +127,9 @@ pub fn settings<const D: usize>(scene: &Scene) -> StepSettings<D> {
     if let Some(a) = n.shifting_coefficient {
         s.shifting.coefficient = a;
     }
+    if let Some(g) = n.m_matrix_guard {
+        s.m_matrix_guard = g;
+    }
     if let Some(r) = n.retire_outside {
         s.retire_outside = r;
     }

@@ -577,12 +577,22 @@ struct Summary<'a> {
     solver: SolverSummary,
     largest_speed_m_per_s: f64,
     largest_eos_gap: f64,
+    /// Pressure rows given the MPS Laplacian instead of the GFD one (a stencil without a
+    /// Laplacian, or a negative weight with `numerics.m_matrix_guard`), per step.
+    mps_rows: MpsRows,
     probes_last: BTreeMap<String, f64>,
     frames: usize,
     outputs: Vec<String>,
     validation: Vec<CheckResult>,
     stream: Option<StreamSummary>,
     memory: Option<MemorySummary>,
+}
+
+/// Rows of the pressure equation given the MPS Laplacian, per step.
+#[derive(Serialize)]
+struct MpsRows {
+    mean_per_step: f64,
+    max_per_step: usize,
 }
 
 /// Resident memory over the run (bytes; Linux only): after the first step, at the end, the
@@ -686,6 +696,8 @@ struct Totals {
     output_ns: u64,
     max_speed: f64,
     max_eos_gap: f64,
+    mps_rows: u64,
+    max_mps_rows: usize,
     /// Particles retired for leaving the domain, by phase index.
     retired: [usize; cushion_kernel::settings::MAX_PHASES],
 }
@@ -701,6 +713,8 @@ impl Totals {
         }
         self.max_speed = self.max_speed.max(r.max_speed);
         self.max_eos_gap = self.max_eos_gap.max(r.max_eos_gap);
+        self.mps_rows += r.replaced_rows as u64;
+        self.max_mps_rows = self.max_mps_rows.max(r.replaced_rows);
         for (t, k) in self.retired.iter_mut().zip(r.retired) {
             *t += k;
         }
@@ -1177,6 +1191,10 @@ fn drive<const D: usize, S: LinearSolver, B: Boundary<D>>(
         },
         largest_speed_m_per_s: totals.max_speed,
         largest_eos_gap: totals.max_eos_gap,
+        mps_rows: MpsRows {
+            mean_per_step: totals.mps_rows as f64 / totals.steps.max(1) as f64,
+            max_per_step: totals.max_mps_rows,
+        },
         probes_last: table
             .names
             .iter()

@@ -614,6 +614,10 @@ pub struct Numerics {
     /// Lind et al. use 1–6; at most 10; see `Shifting::coefficient`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub shifting_coefficient: Option<f64>,
+    /// Replace a PPE row whose GFD Laplacian has a negative weight by the MPS Laplacian, whose
+    /// weights are all positive (default false; see `StepSettings::m_matrix_guard`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub m_matrix_guard: Option<bool>,
 }
 
 /// Which neighbours the density sum counts.
