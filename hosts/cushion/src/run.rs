@@ -960,6 +960,14 @@ fn drive<const D: usize, S: LinearSolver, B: Boundary<D>>(
         table.data = c.probe_data.clone();
         writer.frames = c.frames.clone();
         next_frame = c.next_frame;
+        // A resume asking for frames more often (`--set output.frame_every=…`) takes its
+        // first frame one new interval after the checkpoint, not at the old schedule's next.
+        if take_frames {
+            let sooner = ((sim.time() / frame_every).floor() + 1.0) * frame_every;
+            if sooner < next_frame - 1e-9 {
+                next_frame = sooner;
+            }
+        }
         next_snapshot = c.snapshots_taken;
     } else if take_frames {
         writer.frame(&sim, false)?;

@@ -132,3 +132,57 @@ fn resume_is_bit_identical_for_compressed_air() {
     ]);
     assert_eq!(rows(&whole), rows(&part), "probes bit for bit");
 }
+
+/// A resume with a shorter frame interval than the run's takes its frames at the new interval
+/// from the checkpoint on (it used to wait for the old schedule's next frame).
+#[test]
+fn resume_with_more_frames_starts_them_at_the_checkpoint() {
+    let dir = scratch("ck_frames");
+    let p = |d: &Path| d.to_str().expect("path").to_string();
+    cushion(&[
+        "run",
+        "dam-break-1p",
+        "--set",
+        "end_time=0.12",
+        "--set",
+        "output.frame_every=0.1",
+        "--checkpoint-every",
+        "0.1",
+        "--out",
+        &p(&dir),
+    ]);
+    let checkpoint = dir.join("checkpoint.json");
+    cushion(&[
+        "resume",
+        &p(&checkpoint),
+        "--set",
+        "end_time=0.2",
+        "--set",
+        "output.frame_every=0.02",
+    ]);
+    let pvd = std::fs::read_to_string(dir.join("frames.pvd")).expect("frames.pvd");
+    let times: Vec<f64> = pvd
+        .split("timestep=\"")
+        .skip(1)
+        .map(|s| s.split('"').next().expect("time").parse().expect("number"))
+        .collect();
+    println!("frame times {times:?}");
+    // The run's frames at 0 and 0.1 s, then one every 0.02 s from the checkpoint (≈ 0.1 s) on.
+    let after: Vec<f64> = times.iter().copied().filter(|t| *t > 0.101).collect();
+    assert!(
+        after.first().is_some_and(|t| *t < 0.1 + 0.02 + 0.002),
+        "first frame after the checkpoint at {:?}",
+        after.first()
+    );
+    assert!(
+        after.len() >= 4,
+        "{} frames after the checkpoint",
+        after.len()
+    );
+    for w in after.windows(2) {
+        assert!(
+            w[1] - w[0] < 0.02 + 0.002,
+            "frames {w:?} more than 0.02 s apart"
+        );
+    }
+}
