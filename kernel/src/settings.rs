@@ -376,6 +376,16 @@ pub struct StepSettings<const D: usize> {
     /// an error ([`KernelError::OutsideDomain`]), as it must be in a closed tank, where it
     /// means a particle escaped a wall.
     pub retire_outside: bool,
+    /// Speed limit of gas particles (m/s; `None`, the default, for none). After the
+    /// projection and the collision guard, a gas particle faster than this is slowed to it
+    /// (its direction kept), and the step report counts it
+    /// ([`StepReport::speed_limited`](crate::step::StepReport::speed_limited)). A stabilisation
+    /// for violent two-phase flows: the air's inertia is a thousandth of the water's, and a
+    /// gas particle squeezed between water and a wall, or next to a pressure spike, can be
+    /// thrown at hundreds of m/s in a step and carry the run's blow-up. What it changes: the
+    /// kinetic energy (and momentum) of the limited gas particles only; the count shows
+    /// whether it acts on a few particles now and then or on the flow.
+    pub gas_speed_limit: Option<f64>,
     /// Parameters of the collision guard (used when [`Effects::COLLISION`] is on).
     pub collision: Collision,
     /// Parameters of particle shifting (used when [`Effects::SHIFTING`] is on).
@@ -427,6 +437,7 @@ impl<const D: usize> StepSettings<D> {
             density_filter: false,
             max_speed: 100.0,
             retire_outside: false,
+            gas_speed_limit: None,
             collision: Collision::default(),
             shifting: Shifting::default(),
             ballistic_below: 4,

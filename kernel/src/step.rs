@@ -200,6 +200,8 @@ pub struct StepReport {
     /// Fluid particles removed at the end of the step for leaving the domain, by phase index
     /// (with [`StepSettings::retire_outside`]).
     pub retired: [usize; MAX_PHASES],
+    /// Gas particles slowed to [`StepSettings::gas_speed_limit`] in the step.
+    pub speed_limited: usize,
     /// Time spent per [`Stage`] (ns; zeros with the `()` clock).
     pub stage_ns: [u64; STAGES],
 }
@@ -360,6 +362,7 @@ pub struct Simulation<'a, const D: usize, S> {
     reference_number_density: f64,
     ballistic: usize,
     replaced_rows: usize,
+    speed_limited: usize,
     projection_work: f64,
     /// 2d/(λ n₀) of the MPS Laplacian on the lattice.
     mps_laplacian: f64,
@@ -432,6 +435,7 @@ impl<'a, const D: usize, S: LinearSolver> Simulation<'a, D, S> {
             reference_number_density: 0.0,
             ballistic: 0,
             replaced_rows: 0,
+            speed_limited: 0,
             projection_work: 0.0,
             mps_laplacian: 0.0,
             gas_lattice: (settings_gas_estimate == DensityEstimate::Calibrated).then(|| {
@@ -907,6 +911,7 @@ impl<'a, const D: usize, S: LinearSolver> Simulation<'a, D, S> {
         report.collisions = self.corrector(dt);
         report.ballistic = self.ballistic;
         report.replaced_rows = self.replaced_rows;
+        report.speed_limited = self.speed_limited;
         report.projection_energy = self.projection_work;
         lap(Stage::Corrector, clock, &mut report);
 
@@ -1610,6 +1615,10 @@ impl<'a, const D: usize, S: LinearSolver> Simulation<'a, D, S> {
         } else {
             0
         };
+        self.speed_limited = match self.settings.gas_speed_limit {
+            Some(limit) => self.limit_gas_speed(limit),
+            None => 0,
+        };
         let f = self.particles.fields_mut();
         for i in 0..n {
             f.position[i] = self.work.old_position[i] + f.velocity[i] * dt;
@@ -1618,6 +1627,23 @@ impl<'a, const D: usize, S: LinearSolver> Simulation<'a, D, S> {
             self.shift(dt);
         }
         collisions
+    }
+
+    /// See [`StepSettings::gas_speed_limit`]; returns the number of gas particles slowed.
+    fn limit_gas_speed(&mut self, limit: f64) -> usize {
+        let mut limited = 0;
+        for i in 0..self.particles.len() {
+            if !self.is_gas(i) {
+                continue;
+            }
+            let v = self.particles.velocity()[i];
+            let speed = v.norm();
+            if speed > limit {
+                self.particles.velocity_mut()[i] = v * (limit / speed);
+                limited += 1;
+            }
+        }
+        limited
     }
 
     /// Particle shifting of [`Shifting`](crate::settings::Shifting), on the rows built at `r*`

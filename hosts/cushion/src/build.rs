@@ -130,6 +130,7 @@ pub fn settings<const D: usize>(scene: &Scene) -> StepSettings<D> {
     if let Some(g) = n.m_matrix_guard {
         s.m_matrix_guard = g;
     }
+    s.gas_speed_limit = n.gas_speed_limit;
     if let Some(r) = n.retire_outside {
         s.retire_outside = r;
     }

@@ -580,12 +580,25 @@ struct Summary<'a> {
     /// Pressure rows given the MPS Laplacian instead of the GFD one (a stencil without a
     /// Laplacian, or a negative weight with `numerics.m_matrix_guard`), per step.
     mps_rows: MpsRows,
+    /// Gas particles slowed to `numerics.gas_speed_limit`, when it is set.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    gas_speed_limited: Option<SpeedLimited>,
     probes_last: BTreeMap<String, f64>,
     frames: usize,
     outputs: Vec<String>,
     validation: Vec<CheckResult>,
     stream: Option<StreamSummary>,
     memory: Option<MemorySummary>,
+}
+
+/// Gas particles slowed to the speed limit: particle-steps in all, steps in which any was, and
+/// the first time one was.
+#[derive(Serialize)]
+struct SpeedLimited {
+    limit_m_per_s: f64,
+    particle_steps: u64,
+    steps: u64,
+    first_at_s: Option<f64>,
 }
 
 /// Rows of the pressure equation given the MPS Laplacian, per step.
@@ -698,6 +711,9 @@ struct Totals {
     max_eos_gap: f64,
     mps_rows: u64,
     max_mps_rows: usize,
+    limited: u64,
+    limited_steps: u64,
+    first_limited: Option<f64>,
     /// Particles retired for leaving the domain, by phase index.
     retired: [usize; cushion_kernel::settings::MAX_PHASES],
 }
@@ -715,6 +731,11 @@ impl Totals {
         self.max_eos_gap = self.max_eos_gap.max(r.max_eos_gap);
         self.mps_rows += r.replaced_rows as u64;
         self.max_mps_rows = self.max_mps_rows.max(r.replaced_rows);
+        if r.speed_limited > 0 {
+            self.limited += r.speed_limited as u64;
+            self.limited_steps += 1;
+            self.first_limited.get_or_insert(r.time);
+        }
         for (t, k) in self.retired.iter_mut().zip(r.retired) {
             *t += k;
         }
@@ -1000,6 +1021,12 @@ fn drive<const D: usize, S: LinearSolver, B: Boundary<D>>(
                         r.time
                     ));
                 }
+                if r.speed_limited > 0 && totals.limited == 0 {
+                    progress.note(&format!(
+                        "t = {:.4} s: {} gas particle(s) slowed to numerics.gas_speed_limit; the summary counts them",
+                        r.time, r.speed_limited
+                    ));
+                }
                 totals.add(&r);
                 r
             }
@@ -1199,6 +1226,12 @@ fn drive<const D: usize, S: LinearSolver, B: Boundary<D>>(
         },
         largest_speed_m_per_s: totals.max_speed,
         largest_eos_gap: totals.max_eos_gap,
+        gas_speed_limited: sim.settings().gas_speed_limit.map(|limit| SpeedLimited {
+            limit_m_per_s: limit,
+            particle_steps: totals.limited,
+            steps: totals.limited_steps,
+            first_at_s: totals.first_limited,
+        }),
         mps_rows: MpsRows {
             mean_per_step: totals.mps_rows as f64 / totals.steps.max(1) as f64,
             max_per_step: totals.max_mps_rows,
@@ -1258,6 +1291,18 @@ fn print_summary(s: &Summary<'_>, out: &Path) {
     );
     if let Some(e) = &s.error {
         println!("error: {e}");
+    }
+    if let Some(l) = &s.gas_speed_limited {
+        println!(
+            "gas speed limit {} m/s: {} particle-steps slowed in {} of {} steps{}",
+            l.limit_m_per_s,
+            l.particle_steps,
+            l.steps,
+            s.steps,
+            l.first_at_s
+                .map(|t| format!(", the first at t = {t:.4} s"))
+                .unwrap_or_default()
+        );
     }
     for (phase, r) in &s.retired {
         println!(

@@ -618,6 +618,11 @@ pub struct Numerics {
     /// weights are all positive (default false; see `StepSettings::m_matrix_guard`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub m_matrix_guard: Option<bool>,
+    /// Speed limit of gas particles (m/s; default none): a faster gas particle is slowed to it
+    /// after the projection, and the summary counts how often (see
+    /// `StepSettings::gas_speed_limit`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub gas_speed_limit: Option<f64>,
 }
 
 /// Which neighbours the density sum counts.
@@ -1363,6 +1368,9 @@ impl Scene {
         }
         if let Some(v) = n.max_speed {
             e.positive("numerics.max_speed", v);
+        }
+        if let Some(v) = n.gas_speed_limit {
+            e.positive("numerics.gas_speed_limit", v);
         }
         if let Some(m) = n.max_neighbours
             && !(8..=512).contains(&m)

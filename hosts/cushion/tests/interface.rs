@@ -4,7 +4,8 @@
 //! With the defaults it blows up at 0.075 s (air separates from the collapsing face and the gap
 //! grows); with the switches it runs its 2 s. What it does not yet hold, printed here and in the
 //! issue's note: the water's volume grows (≈ 1.7 % at 2 s) and the air, squeezed by it, reads
-//! several kPa above its initial pressure.
+//! several kPa above its initial pressure. Also: the gas speed limit (`numerics.gas_speed_limit`)
+//! acts on gas particles only and is counted.
 
 mod common;
 
@@ -44,4 +45,83 @@ fn the_collapsing_step_under_air_runs_with_the_interface_switches() {
         air.is_finite() && speed.is_finite() && speed < bound,
         "{text}"
     );
+}
+
+/// `numerics.gas_speed_limit` slows gas particles only, and the summary counts it: the same
+/// reproducer for 0.2 s with a limit (0.4 m/s) below the air's fastest there.
+#[test]
+fn the_gas_speed_limit_slows_only_the_gas_and_is_counted() {
+    let out = Path::new(env!("CARGO_TARGET_TMPDIR")).join("interface_limit");
+    let _ = std::fs::remove_dir_all(&out);
+    let scene =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../docs/reproducers/two-layer-step.toml");
+    let limit = 0.4;
+    let (o, summary) = common::run_scene(
+        scene.to_str().expect("path"),
+        &out,
+        &[
+            r#"effects=["gravity","viscosity","second-phase","compressibility","shifting","collision"]"#,
+            "numerics.shift_gas=true",
+            "walls.guard=0.5",
+            "numerics.shift_across_phases=true",
+            "numerics.cross_phase_radius=3.1",
+            r#"numerics.phase_density="all-phases""#,
+            "numerics.gas_speed_limit=0.4",
+            "end_time=0.2",
+            "output.frame_every=0.1",
+        ],
+    );
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert_eq!(summary["status"], "completed", "{text}");
+    let limited = &summary["gas_speed_limited"];
+    let count = limited["particle_steps"].as_u64().expect("count");
+    println!("gas speed limit {limit} m/s: {limited}");
+    assert!(count > 0 && limited["first_at_s"].is_number(), "{text}");
+    assert!(text.contains("gas speed limit 0.4 m/s"), "{text}");
+    // The last frame: every air particle at most at the limit.
+    let mut frames: Vec<_> = std::fs::read_dir(out.join("frames"))
+        .expect("frames")
+        .map(|e| e.expect("entry").path())
+        .collect();
+    frames.sort();
+    let vtp = std::fs::read_to_string(frames.last().expect("a frame")).expect("frame");
+    let array = |name: &str| -> Vec<f64> {
+        let start = vtp
+            .find(&format!("Name=\"{name}\""))
+            .expect("array in the frame");
+        let body = &vtp[start..];
+        let body = &body[body.find('>').expect("tag") + 1..];
+        body[..body.find('<').expect("end")]
+            .split_whitespace()
+            .map(|v| v.parse().expect("number"))
+            .collect()
+    };
+    let (velocity, phase) = (array("velocity"), array("phase"));
+    let components = velocity.len() / phase.len();
+    let speed = |k: usize| {
+        velocity[k * components..(k + 1) * components]
+            .iter()
+            .map(|v| v * v)
+            .sum::<f64>()
+            .sqrt()
+    };
+    let air = (0..phase.len()).filter(|&k| phase[k] != 0.0);
+    let fastest_air = air.map(speed).fold(0.0, f64::max);
+    let fastest_water = (0..phase.len())
+        .filter(|&k| phase[k] == 0.0)
+        .map(speed)
+        .fold(0.0, f64::max);
+    let largest = summary["largest_speed_m_per_s"].as_f64().expect("speed");
+    println!(
+        "last frame: fastest air {fastest_air:.4} m/s, fastest water {fastest_water:.4} m/s; \
+         fastest particle of the run {largest:.4} m/s"
+    );
+    assert!(
+        fastest_air <= limit * (1.0 + 1e-9),
+        "air at {fastest_air} m/s"
+    );
+    // Some particle outran the limit during the run: a water particle (the water is not
+    // limited), since every gas particle ends each step at most at the limit (the wall guard
+    // after it only removes velocity toward a wall).
+    assert!(largest > limit, "fastest particle {largest} m/s");
 }
