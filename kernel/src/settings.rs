@@ -394,6 +394,13 @@ pub struct StepSettings<const D: usize> {
     /// stencil, is a fragment (a drop of spray): it gets `p = p_atm` and no pressure gradient,
     /// and moves by gravity alone. 0 turns this off.
     pub ballistic_below: usize,
+    /// A liquid particle with fewer neighbours of its own phase than this (its own mirror
+    /// images not counted) is a droplet inside another phase: its pressure row keeps the
+    /// Laplacian but drops the source, so its pressure is the one the phase around it gives
+    /// (a single particle's divergence against the air around it, or against its own images
+    /// in a corner, is not a compression of the liquid, and solved as one it gave a lone drop
+    /// 270 kPa). 0 (the default) turns this off; it only matters with a second phase.
+    pub droplet_below: usize,
     /// M-matrix guard of the PPE: a row whose GFD Laplacian has a negative weight (which lets
     /// the pressure oscillate from particle to particle) is replaced by the MPS Laplacian
     /// `2d/(λ n₀) Σ w(r_ij)(p_j − p_i)`, whose weights are all positive. The step report counts
@@ -441,6 +448,7 @@ impl<const D: usize> StepSettings<D> {
             collision: Collision::default(),
             shifting: Shifting::default(),
             ballistic_below: 4,
+            droplet_below: 0,
             m_matrix_guard: false,
         }
     }

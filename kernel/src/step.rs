@@ -202,6 +202,9 @@ pub struct StepReport {
     pub retired: [usize; MAX_PHASES],
     /// Gas particles slowed to [`StepSettings::gas_speed_limit`] in the step.
     pub speed_limited: usize,
+    /// Liquid particles whose pressure row dropped its source as droplets
+    /// ([`StepSettings::droplet_below`]).
+    pub droplets: usize,
     /// Time spent per [`Stage`] (ns; zeros with the `()` clock).
     pub stage_ns: [u64; STAGES],
 }
@@ -363,6 +366,7 @@ pub struct Simulation<'a, const D: usize, S> {
     ballistic: usize,
     replaced_rows: usize,
     speed_limited: usize,
+    droplets: usize,
     projection_work: f64,
     /// 2d/(λ n₀) of the MPS Laplacian on the lattice.
     mps_laplacian: f64,
@@ -436,6 +440,7 @@ impl<'a, const D: usize, S: LinearSolver> Simulation<'a, D, S> {
             ballistic: 0,
             replaced_rows: 0,
             speed_limited: 0,
+            droplets: 0,
             projection_work: 0.0,
             mps_laplacian: 0.0,
             gas_lattice: (settings_gas_estimate == DensityEstimate::Calibrated).then(|| {
@@ -912,6 +917,7 @@ impl<'a, const D: usize, S: LinearSolver> Simulation<'a, D, S> {
         report.ballistic = self.ballistic;
         report.replaced_rows = self.replaced_rows;
         report.speed_limited = self.speed_limited;
+        report.droplets = self.droplets;
         report.projection_energy = self.projection_work;
         lap(Stage::Corrector, clock, &mut report);
 
@@ -1087,6 +1093,7 @@ impl<'a, const D: usize, S: LinearSolver> Simulation<'a, D, S> {
         }
         self.matrix.clear();
         self.replaced_rows = 0;
+        self.droplets = 0;
         let mut isolated = 0;
         let ghosts_owner_offset = |k: usize| k - n;
         let few = self.settings.ballistic_below;
@@ -1122,11 +1129,16 @@ impl<'a, const D: usize, S: LinearSolver> Simulation<'a, D, S> {
                 0.0
             };
             let gas = self.gas_row(i, rho_star, div, div_old, dt);
-            if !surface && gas.is_none() {
+            let droplet = gas.is_none() && self.is_droplet(i);
+            if droplet {
+                self.droplets += 1;
+            }
+            if !surface && gas.is_none() && !droplet {
                 density_error = density_error.max(libm::fabs(rho_star - rho0) / rho0);
             }
             let (b, beta) = match (gas, source) {
                 (Some(row), _) => row,
+                (None, _) if droplet => (0.0, 0.0),
                 (None, s) => (
                     Self::water_source(s, self.settings.predicted_pull, rho_star, rho0, div, dt),
                     0.0,
@@ -1778,6 +1790,24 @@ impl<'a, const D: usize, S: LinearSolver> Simulation<'a, D, S> {
 
     /// Whether particle `i` is a fragment: fewer than `few` neighbours (ghosts included) or a
     /// degenerate stencil. Fragments get `p = p_atm` and move ballistically.
+    /// See [`StepSettings::droplet_below`].
+    fn is_droplet(&self, i: usize) -> bool {
+        let few = self.settings.droplet_below;
+        if few == 0 {
+            return false;
+        }
+        let n = self.particles.len();
+        let phase = self.particles.phase_all();
+        let own = self
+            .gfd
+            .neighbours(i)
+            .iter()
+            .map(|&j| j as usize)
+            .filter(|&j| phase[j] == phase[i] && (j < n || self.particles.ghost_owner(j - n) != i))
+            .count();
+        own < few
+    }
+
     fn is_fragment(&self, i: usize, few: usize) -> bool {
         self.gfd.neighbours(i).len() < few
             || self.gfd.stencil_kind(i) == crate::gfd::StencilKind::Degenerate

@@ -131,6 +131,9 @@ pub fn settings<const D: usize>(scene: &Scene) -> StepSettings<D> {
         s.m_matrix_guard = g;
     }
     s.gas_speed_limit = n.gas_speed_limit;
+    if let Some(k) = n.droplet_below {
+        s.droplet_below = k;
+    }
     if let Some(r) = n.retire_outside {
         s.retire_outside = r;
     }

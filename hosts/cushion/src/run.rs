@@ -579,7 +579,11 @@ struct Summary<'a> {
     largest_eos_gap: f64,
     /// Pressure rows given the MPS Laplacian instead of the GFD one (a stencil without a
     /// Laplacian, or a negative weight with `numerics.m_matrix_guard`), per step.
-    mps_rows: MpsRows,
+    mps_rows: PerStep,
+    /// Liquid particles treated as droplets in another phase (`numerics.droplet_below`), per
+    /// step, when it is set.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    droplets: Option<PerStep>,
     /// Gas particles slowed to `numerics.gas_speed_limit`, when it is set.
     #[serde(skip_serializing_if = "Option::is_none")]
     gas_speed_limited: Option<SpeedLimited>,
@@ -601,9 +605,9 @@ struct SpeedLimited {
     first_at_s: Option<f64>,
 }
 
-/// Rows of the pressure equation given the MPS Laplacian, per step.
+/// A count per step: its mean and largest.
 #[derive(Serialize)]
-struct MpsRows {
+struct PerStep {
     mean_per_step: f64,
     max_per_step: usize,
 }
@@ -713,6 +717,8 @@ struct Totals {
     max_mps_rows: usize,
     limited: u64,
     limited_steps: u64,
+    droplets: u64,
+    max_droplets: usize,
     first_limited: Option<f64>,
     /// Particles retired for leaving the domain, by phase index.
     retired: [usize; cushion_kernel::settings::MAX_PHASES],
@@ -731,6 +737,8 @@ impl Totals {
         self.max_eos_gap = self.max_eos_gap.max(r.max_eos_gap);
         self.mps_rows += r.replaced_rows as u64;
         self.max_mps_rows = self.max_mps_rows.max(r.replaced_rows);
+        self.droplets += r.droplets as u64;
+        self.max_droplets = self.max_droplets.max(r.droplets);
         if r.speed_limited > 0 {
             self.limited += r.speed_limited as u64;
             self.limited_steps += 1;
@@ -1226,13 +1234,17 @@ fn drive<const D: usize, S: LinearSolver, B: Boundary<D>>(
         },
         largest_speed_m_per_s: totals.max_speed,
         largest_eos_gap: totals.max_eos_gap,
+        droplets: (sim.settings().droplet_below > 0).then(|| PerStep {
+            mean_per_step: totals.droplets as f64 / steps,
+            max_per_step: totals.max_droplets,
+        }),
         gas_speed_limited: sim.settings().gas_speed_limit.map(|limit| SpeedLimited {
             limit_m_per_s: limit,
             particle_steps: totals.limited,
             steps: totals.limited_steps,
             first_at_s: totals.first_limited,
         }),
-        mps_rows: MpsRows {
+        mps_rows: PerStep {
             mean_per_step: totals.mps_rows as f64 / totals.steps.max(1) as f64,
             max_per_step: totals.max_mps_rows,
         },

@@ -623,6 +623,11 @@ pub struct Numerics {
     /// `StepSettings::gas_speed_limit`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub gas_speed_limit: Option<f64>,
+    /// A liquid particle with fewer neighbours of its own phase than this is a droplet in
+    /// another phase: its pressure row drops the source (default 0, off; see
+    /// `StepSettings::droplet_below`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub droplet_below: Option<usize>,
 }
 
 /// Which neighbours the density sum counts.
@@ -1371,6 +1376,11 @@ impl Scene {
         }
         if let Some(v) = n.gas_speed_limit {
             e.positive("numerics.gas_speed_limit", v);
+        }
+        if let Some(k) = n.droplet_below
+            && k > 64
+        {
+            e.add("numerics.droplet_below", k, "must be in 0..=64 neighbours");
         }
         if let Some(m) = n.max_neighbours
             && !(8..=512).contains(&m)

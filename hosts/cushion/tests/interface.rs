@@ -5,7 +5,8 @@
 //! grows); with the switches it runs its 2 s. What it does not yet hold, printed here and in the
 //! issue's note: the water's volume grows (≈ 1.7 % at 2 s) and the air, squeezed by it, reads
 //! several kPa above its initial pressure. Also: the gas speed limit (`numerics.gas_speed_limit`)
-//! acts on gas particles only and is counted.
+//! acts on gas particles only and is counted, and a lone drop (`numerics.droplet_below`) takes
+//! the air's pressure.
 
 mod common;
 
@@ -124,4 +125,80 @@ fn the_gas_speed_limit_slows_only_the_gas_and_is_counted() {
     // limited), since every gas particle ends each step at most at the limit (the wall guard
     // after it only removes velocity toward a wall).
     assert!(largest > limit, "fastest particle {largest} m/s");
+}
+
+/// `numerics.droplet_below`: a lone water particle in air (docs/reproducers/drop-in-air.toml)
+/// is a droplet, counted every step, and its pressure is the one the air around it gives (its
+/// row keeps the Laplacian and drops the source); without it the drop's own divergence sets
+/// its pressure apart from the air's.
+#[test]
+fn a_lone_drop_takes_the_pressure_of_the_air_around_it() {
+    let scene =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../docs/reproducers/drop-in-air.toml");
+    let last_frame = |out: &Path| -> (Vec<f64>, Vec<f64>) {
+        let mut frames: Vec<_> = std::fs::read_dir(out.join("frames"))
+            .expect("frames")
+            .map(|e| e.expect("entry").path())
+            .collect();
+        frames.sort();
+        let vtp = std::fs::read_to_string(frames.last().expect("a frame")).expect("frame");
+        let array = |name: &str| -> Vec<f64> {
+            let start = vtp.find(&format!("Name=\"{name}\"")).expect("array");
+            let body = &vtp[start..];
+            let body = &body[body.find('>').expect("tag") + 1..];
+            body[..body.find('<').expect("end")]
+                .split_whitespace()
+                .map(|v| v.parse().expect("number"))
+                .collect()
+        };
+        (array("pressure"), array("phase"))
+    };
+    let mut gaps = Vec::new();
+    for below in [0, 3] {
+        let out = Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("interface_drop_{below}"));
+        let _ = std::fs::remove_dir_all(&out);
+        let set = format!("numerics.droplet_below={below}");
+        let (o, summary) = common::run_scene(
+            scene.to_str().expect("path"),
+            &out,
+            &[&set, "end_time=0.05", "output.frame_every=0.05"],
+        );
+        let text = String::from_utf8_lossy(&o.stdout);
+        assert_eq!(summary["status"], "completed", "{text}");
+        let (pressure, phase) = last_frame(&out);
+        let air: Vec<f64> = (0..phase.len())
+            .filter(|&k| phase[k] != 0.0)
+            .map(|k| pressure[k])
+            .collect();
+        let drop = (0..phase.len())
+            .find(|&k| phase[k] == 0.0)
+            .map(|k| pressure[k])
+            .expect("the drop");
+        let (lo, hi) = air
+            .iter()
+            .fold((f64::MAX, f64::MIN), |(a, b), p| (a.min(*p), b.max(*p)));
+        println!(
+            "droplet_below = {below}: drop {drop:.1} Pa, air {lo:.1}..{hi:.1} Pa, droplets {}",
+            summary["droplets"]
+        );
+        gaps.push(if drop < lo {
+            lo - drop
+        } else {
+            (drop - hi).max(0.0)
+        });
+        if below > 0 {
+            assert_eq!(summary["droplets"]["mean_per_step"].as_f64(), Some(1.0));
+        } else {
+            assert!(summary.get("droplets").is_none());
+        }
+    }
+    assert!(
+        gaps[1] == 0.0,
+        "the droplet's pressure outside the air's range by {} Pa",
+        gaps[1]
+    );
+    assert!(
+        gaps[0] > 0.0,
+        "without the treatment the drop's pressure is its own"
+    );
 }
