@@ -335,7 +335,28 @@ fn initial_layout(s: &Scene) -> (Vec<[f64; 2]>, Vec<u8>) {
     (position, phase)
 }
 
+/// A reader that went away (`cushion scenes | head`) makes the next print to stdout fail with a
+/// broken pipe, which `println!` turns into a panic: end quietly instead, with the shell's
+/// status for a process killed by SIGPIPE (128 + 13). Files already written stay valid (they
+/// are written atomically); a `run` writes its summary before it prints it.
+fn quiet_broken_pipe() {
+    let default = std::panic::take_hook();
+    std::panic::set_hook(Box::new(move |info| {
+        let payload = info.payload();
+        let message = payload
+            .downcast_ref::<String>()
+            .map(String::as_str)
+            .or_else(|| payload.downcast_ref::<&str>().copied())
+            .unwrap_or("");
+        if message.contains("failed printing to stdout") && message.contains("Broken pipe") {
+            std::process::exit(141);
+        }
+        default(info);
+    }));
+}
+
 fn main() -> ExitCode {
+    quiet_broken_pipe();
     let cli = Cli::parse();
     match execute(cli.command) {
         Ok(()) => ExitCode::SUCCESS,
