@@ -10,27 +10,61 @@
 
 mod common;
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
+
+/// The reproducer with the stabilisers and interface switches of the two-phase scenes.
+const SWITCHES: [&str; 6] = [
+    r#"effects=["gravity","viscosity","second-phase","compressibility","shifting","collision"]"#,
+    "numerics.shift_gas=true",
+    "walls.guard=0.5",
+    "numerics.shift_across_phases=true",
+    "numerics.cross_phase_radius=3.1",
+    r#"numerics.phase_density="all-phases""#,
+];
+
+/// A file of docs/reproducers.
+fn reproducer(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../docs/reproducers")
+        .join(name)
+}
+
+/// A fresh output folder under the test target's scratch space.
+fn scratch(name: &str) -> PathBuf {
+    let out = Path::new(env!("CARGO_TARGET_TMPDIR")).join(name);
+    let _ = std::fs::remove_dir_all(&out);
+    out
+}
+
+/// The named arrays of the last ParaView frame of a run (ASCII VTK PolyData).
+fn last_frame(out: &Path, names: &[&str]) -> Vec<Vec<f64>> {
+    let mut frames: Vec<_> = std::fs::read_dir(out.join("frames"))
+        .expect("frames")
+        .map(|e| e.expect("entry").path())
+        .collect();
+    frames.sort();
+    let vtp = std::fs::read_to_string(frames.last().expect("a frame")).expect("frame");
+    names
+        .iter()
+        .map(|name| {
+            let start = vtp.find(&format!("Name=\"{name}\"")).expect("array");
+            let body = &vtp[start..];
+            let body = &body[body.find('>').expect("tag") + 1..];
+            body[..body.find('<').expect("end")]
+                .split_whitespace()
+                .map(|v| v.parse().expect("number"))
+                .collect()
+        })
+        .collect()
+}
 
 #[test]
 fn the_collapsing_step_under_air_runs_with_the_interface_switches() {
-    let out = Path::new(env!("CARGO_TARGET_TMPDIR")).join("interface_step");
-    let _ = std::fs::remove_dir_all(&out);
-    let scene =
-        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../docs/reproducers/two-layer-step.toml");
-    let (o, summary) = common::run_scene(
-        scene.to_str().expect("path"),
-        &out,
-        &[
-            r#"effects=["gravity","viscosity","second-phase","compressibility","shifting","collision"]"#,
-            "numerics.shift_gas=true",
-            "walls.guard=0.5",
-            "numerics.shift_across_phases=true",
-            "numerics.cross_phase_radius=3.1",
-            r#"numerics.phase_density="all-phases""#,
-            "output.frame_every=0",
-        ],
-    );
+    let out = scratch("interface_step");
+    let scene = reproducer("two-layer-step.toml");
+    let mut sets = SWITCHES.to_vec();
+    sets.push("output.frame_every=0");
+    let (o, summary) = common::run_scene(scene.to_str().expect("path"), &out, &sets);
     let text = String::from_utf8_lossy(&o.stdout);
     assert_eq!(summary["status"], "completed", "{text}");
     assert_eq!(o.status.code(), Some(0));
@@ -52,26 +86,16 @@ fn the_collapsing_step_under_air_runs_with_the_interface_switches() {
 /// reproducer for 0.2 s with a limit (0.4 m/s) below the air's fastest there.
 #[test]
 fn the_gas_speed_limit_slows_only_the_gas_and_is_counted() {
-    let out = Path::new(env!("CARGO_TARGET_TMPDIR")).join("interface_limit");
-    let _ = std::fs::remove_dir_all(&out);
-    let scene =
-        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../docs/reproducers/two-layer-step.toml");
+    let out = scratch("interface_limit");
+    let scene = reproducer("two-layer-step.toml");
     let limit = 0.4;
-    let (o, summary) = common::run_scene(
-        scene.to_str().expect("path"),
-        &out,
-        &[
-            r#"effects=["gravity","viscosity","second-phase","compressibility","shifting","collision"]"#,
-            "numerics.shift_gas=true",
-            "walls.guard=0.5",
-            "numerics.shift_across_phases=true",
-            "numerics.cross_phase_radius=3.1",
-            r#"numerics.phase_density="all-phases""#,
-            "numerics.gas_speed_limit=0.4",
-            "end_time=0.2",
-            "output.frame_every=0.1",
-        ],
-    );
+    let mut sets = SWITCHES.to_vec();
+    sets.extend([
+        "numerics.gas_speed_limit=0.4",
+        "end_time=0.2",
+        "output.frame_every=0.1",
+    ]);
+    let (o, summary) = common::run_scene(scene.to_str().expect("path"), &out, &sets);
     let text = String::from_utf8_lossy(&o.stdout);
     assert_eq!(summary["status"], "completed", "{text}");
     let limited = &summary["gas_speed_limited"];
@@ -80,24 +104,8 @@ fn the_gas_speed_limit_slows_only_the_gas_and_is_counted() {
     assert!(count > 0 && limited["first_at_s"].is_number(), "{text}");
     assert!(text.contains("gas speed limit 0.4 m/s"), "{text}");
     // The last frame: every air particle at most at the limit.
-    let mut frames: Vec<_> = std::fs::read_dir(out.join("frames"))
-        .expect("frames")
-        .map(|e| e.expect("entry").path())
-        .collect();
-    frames.sort();
-    let vtp = std::fs::read_to_string(frames.last().expect("a frame")).expect("frame");
-    let array = |name: &str| -> Vec<f64> {
-        let start = vtp
-            .find(&format!("Name=\"{name}\""))
-            .expect("array in the frame");
-        let body = &vtp[start..];
-        let body = &body[body.find('>').expect("tag") + 1..];
-        body[..body.find('<').expect("end")]
-            .split_whitespace()
-            .map(|v| v.parse().expect("number"))
-            .collect()
-    };
-    let (velocity, phase) = (array("velocity"), array("phase"));
+    let arrays = last_frame(&out, &["velocity", "phase"]);
+    let (velocity, phase) = (&arrays[0], &arrays[1]);
     let components = velocity.len() / phase.len();
     let speed = |k: usize| {
         velocity[k * components..(k + 1) * components]
@@ -133,30 +141,10 @@ fn the_gas_speed_limit_slows_only_the_gas_and_is_counted() {
 /// its pressure apart from the air's.
 #[test]
 fn a_lone_drop_takes_the_pressure_of_the_air_around_it() {
-    let scene =
-        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../docs/reproducers/drop-in-air.toml");
-    let last_frame = |out: &Path| -> (Vec<f64>, Vec<f64>) {
-        let mut frames: Vec<_> = std::fs::read_dir(out.join("frames"))
-            .expect("frames")
-            .map(|e| e.expect("entry").path())
-            .collect();
-        frames.sort();
-        let vtp = std::fs::read_to_string(frames.last().expect("a frame")).expect("frame");
-        let array = |name: &str| -> Vec<f64> {
-            let start = vtp.find(&format!("Name=\"{name}\"")).expect("array");
-            let body = &vtp[start..];
-            let body = &body[body.find('>').expect("tag") + 1..];
-            body[..body.find('<').expect("end")]
-                .split_whitespace()
-                .map(|v| v.parse().expect("number"))
-                .collect()
-        };
-        (array("pressure"), array("phase"))
-    };
+    let scene = reproducer("drop-in-air.toml");
     let mut gaps = Vec::new();
     for below in [0, 3] {
-        let out = Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("interface_drop_{below}"));
-        let _ = std::fs::remove_dir_all(&out);
+        let out = scratch(&format!("interface_drop_{below}"));
         let set = format!("numerics.droplet_below={below}");
         let (o, summary) = common::run_scene(
             scene.to_str().expect("path"),
@@ -165,7 +153,8 @@ fn a_lone_drop_takes_the_pressure_of_the_air_around_it() {
         );
         let text = String::from_utf8_lossy(&o.stdout);
         assert_eq!(summary["status"], "completed", "{text}");
-        let (pressure, phase) = last_frame(&out);
+        let arrays = last_frame(&out, &["pressure", "phase"]);
+        let (pressure, phase) = (&arrays[0], &arrays[1]);
         let air: Vec<f64> = (0..phase.len())
             .filter(|&k| phase[k] != 0.0)
             .map(|k| pressure[k])
