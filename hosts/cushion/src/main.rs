@@ -66,6 +66,21 @@ enum Command {
         #[arg(long, value_name = "T")]
         checkpoint_every: Option<f64>,
     },
+    /// Run a scene once per value of one field (by default the Courant number, 0.200 down to
+    /// 0.195) and tabulate when each run ended. A blow-up time that moves by a second under
+    /// such a nudge is chaotic: judge a change on the spread of an ensemble, not on one run.
+    Ensemble {
+        #[command(flatten)]
+        scene: SceneArgs,
+        /// The field to vary and its values, e.g. `time_step.courant=0.2,0.199,0.198` (default
+        /// `time_step.courant=0.2,0.199,0.198,0.197,0.196,0.195`).
+        #[arg(long, value_name = "KEY=V1,V2,…")]
+        vary: Option<String>,
+        /// Output folder (default `out/<scene name>-ensemble`); run k writes into `<out>/run_k`,
+        /// the table into `<out>/ensemble.csv`.
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
     /// Continue a run from its checkpoint; with the same settings it reproduces the
     /// uninterrupted run bit for bit (`--set end_time=…` runs it further).
     Resume {
@@ -273,6 +288,7 @@ fn execute(command: Command) -> Result<(), Failure> {
             };
             finish(run::run_with(&s, &origin, &out, &opts)?)
         }
+        Command::Ensemble { scene, vary, out } => ensemble(&scene, vary.as_deref(), out),
         Command::Run {
             scene,
             out,
@@ -302,6 +318,96 @@ fn execute(command: Command) -> Result<(), Failure> {
             finish(run::run_with(&s, &origin, &out, &opts)?)
         }
     }
+}
+
+/// `cushion ensemble`: the runs one after the other, quiet, each line printed as it ends.
+fn ensemble(args: &SceneArgs, vary: Option<&str>, out: Option<PathBuf>) -> Result<(), Failure> {
+    let vary = vary.unwrap_or("time_step.courant=0.2,0.199,0.198,0.197,0.196,0.195");
+    let (key, values) = vary
+        .split_once('=')
+        .filter(|(k, v)| !k.trim().is_empty() && !v.trim().is_empty())
+        .ok_or_else(|| {
+            Failure::input(format!(
+                "--vary `{vary}`: expected KEY=V1,V2,… (e.g. time_step.courant=0.2,0.199)"
+            ))
+        })?;
+    let values: Vec<&str> = values.split(',').map(str::trim).collect();
+    if let Some(empty) = values.iter().position(|v| v.is_empty()) {
+        return Err(Failure::input(format!(
+            "--vary `{vary}`: value {} is empty",
+            empty + 1
+        )));
+    }
+    // Every variant must be a valid scene before the first run starts.
+    let mut scenes = Vec::with_capacity(values.len());
+    for v in &values {
+        let mut set = args.set.clone();
+        set.push(format!("{}={v}", key.trim()));
+        scenes.push(load(&SceneArgs {
+            scene: args.scene.clone(),
+            set,
+        })?);
+    }
+    let out =
+        out.unwrap_or_else(|| cushion::default_out(&format!("{}-ensemble", scenes[0].0.name)));
+    let _ = ctrlc::set_handler(|| STOP.store(true, Ordering::Relaxed));
+    eprintln!(
+        "ensemble of {} runs of {} ({}), {key} = {}, output in {}",
+        values.len(),
+        scenes[0].1,
+        counts(&scenes[0].0),
+        values.join(", "),
+        out.display()
+    );
+    println!(
+        "{key:>24}  {:>9}  {:>11}  {:>7}  {:>9}",
+        "status", "ended (s)", "steps", "wall (s)"
+    );
+    let mut csv = format!("{key},status,ended_s,steps,wall_s\n");
+    let mut ended = Vec::with_capacity(values.len());
+    let mut completed = 0;
+    for (k, ((scene, origin), v)) in scenes.iter().zip(&values).enumerate() {
+        let dir = out.join(format!("run_{k}"));
+        let opts = run::RunOptions {
+            quiet: true,
+            ..run::RunOptions::default()
+        };
+        let outcome = run::run_with(scene, origin, &dir, &opts)?;
+        let text = std::fs::read_to_string(dir.join("summary.json"))
+            .map_err(|e| Failure::input(format!("{}: {e}", dir.join("summary.json").display())))?;
+        let summary: serde_json::Value = serde_json::from_str(&text)
+            .map_err(|e| Failure::input(format!("{}: {e}", dir.join("summary.json").display())))?;
+        let status = summary["status"].as_str().unwrap_or("?").to_string();
+        let t = summary["simulated_time_s"].as_f64().unwrap_or(f64::NAN);
+        let steps = summary["steps"].as_u64().unwrap_or(0);
+        let wall = summary["wall_time_s"].as_f64().unwrap_or(f64::NAN);
+        println!("{v:>24}  {status:>9}  {t:>11.4}  {steps:>7}  {wall:>9.1}");
+        csv += &format!("{v},{status},{t},{steps},{wall}\n");
+        output::write_atomic(&out.join("ensemble.csv"), csv.as_bytes())?;
+        ended.push(t);
+        completed += usize::from(matches!(outcome, run::Outcome::Completed));
+        if matches!(outcome, run::Outcome::Interrupted) {
+            return Err(Failure {
+                message: format!("interrupted after {} of {} runs", k + 1, values.len()),
+                code: 130,
+            });
+        }
+    }
+    ended.sort_by(f64::total_cmp);
+    let m = ended.len();
+    let median = if m % 2 == 1 {
+        ended[m / 2]
+    } else {
+        0.5 * (ended[m / 2 - 1] + ended[m / 2])
+    };
+    println!(
+        "ended at {:.4} / {:.4} / {:.4} s (min / median / max), {completed} of {m} completed; table in {}",
+        ended[0],
+        median,
+        ended[m - 1],
+        out.join("ensemble.csv").display()
+    );
+    Ok(())
 }
 
 fn finish(outcome: run::Outcome) -> Result<(), Failure> {
