@@ -1788,8 +1788,6 @@ impl<'a, const D: usize, S: LinearSolver> Simulation<'a, D, S> {
         pairs
     }
 
-    /// Whether particle `i` is a fragment: fewer than `few` neighbours (ghosts included) or a
-    /// degenerate stencil. Fragments get `p = p_atm` and move ballistically.
     /// See [`StepSettings::droplet_below`].
     fn is_droplet(&self, i: usize) -> bool {
         let few = self.settings.droplet_below;
@@ -1808,6 +1806,8 @@ impl<'a, const D: usize, S: LinearSolver> Simulation<'a, D, S> {
         own < few
     }
 
+    /// Whether particle `i` is a fragment: fewer than `few` neighbours (ghosts included) or a
+    /// degenerate stencil. Fragments get `p = p_atm` and move ballistically.
     fn is_fragment(&self, i: usize, few: usize) -> bool {
         self.gfd.neighbours(i).len() < few
             || self.gfd.stencil_kind(i) == crate::gfd::StencilKind::Degenerate

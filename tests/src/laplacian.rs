@@ -402,18 +402,6 @@ impl Patch {
     }
 }
 
-fn median(mut v: Vec<f64>) -> f64 {
-    v.sort_by(f64::total_cmp);
-    let n = v.len();
-    if n == 0 {
-        f64::NAN
-    } else if n % 2 == 1 {
-        v[n / 2]
-    } else {
-        0.5 * (v[n / 2 - 1] + v[n / 2])
-    }
-}
-
 /// Run the study: one evaluation of each method per seeded distribution.
 pub fn run(settings: &StudySettings) -> Result<StudyResult, KernelError> {
     let mut patch = Patch::new(*settings)?;
@@ -430,7 +418,7 @@ pub fn run(settings: &StudySettings) -> Result<StudyResult, KernelError> {
             mean: errors.iter().sum::<f64>() / errors.len().max(1) as f64,
             min: errors.iter().copied().fold(f64::INFINITY, f64::min),
             max: errors.iter().copied().fold(f64::NEG_INFINITY, f64::max),
-            median_seconds: median(per_seed.iter().map(|s| s.seconds[m]).collect()),
+            median_seconds: crate::median(per_seed.iter().map(|s| s.seconds[m]).collect()),
         }
     });
     Ok(StudyResult {

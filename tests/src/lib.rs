@@ -17,6 +17,19 @@ pub mod tube;
 
 use cushion_kernel::settings::PpeSource;
 
+/// The median of `v` (the mean of the middle two for an even count; NaN when empty).
+pub fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    let n = v.len();
+    if n == 0 {
+        f64::NAN
+    } else if n % 2 == 1 {
+        v[n / 2]
+    } else {
+        0.5 * (v[n / 2 - 1] + v[n / 2])
+    }
+}
+
 /// A PPE source from a command-line word: `density`, `div`, `relaxedA` or `mixedA` (A the α,
 /// e.g. `mixed0.02`); `None` for anything else.
 pub fn parse_source(word: &str) -> Option<PpeSource> {

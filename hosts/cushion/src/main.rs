@@ -395,11 +395,7 @@ fn ensemble(args: &SceneArgs, vary: Option<&str>, out: Option<PathBuf>) -> Resul
     }
     ended.sort_by(f64::total_cmp);
     let m = ended.len();
-    let median = if m % 2 == 1 {
-        ended[m / 2]
-    } else {
-        0.5 * (ended[m / 2 - 1] + ended[m / 2])
-    };
+    let median = cushion_cases::median(ended.clone());
     println!(
         "ended at {:.4} / {:.4} / {:.4} s (min / median / max), {completed} of {m} completed; table in {}",
         ended[0],

@@ -612,6 +612,27 @@ struct PerStep {
     max_per_step: usize,
 }
 
+/// Sums a count over the steps for [`PerStep`].
+#[derive(Default)]
+struct PerStepCount {
+    total: u64,
+    max: usize,
+}
+
+impl PerStepCount {
+    fn add(&mut self, k: usize) {
+        self.total += k as u64;
+        self.max = self.max.max(k);
+    }
+
+    fn per_step(&self, steps: f64) -> PerStep {
+        PerStep {
+            mean_per_step: self.total as f64 / steps,
+            max_per_step: self.max,
+        }
+    }
+}
+
 /// Resident memory over the run (bytes; Linux only): after the first step, at the end, the
 /// peak, and the peak per particle. `memory.csv` has the samples (one per frame).
 #[derive(Serialize)]
@@ -713,12 +734,10 @@ struct Totals {
     output_ns: u64,
     max_speed: f64,
     max_eos_gap: f64,
-    mps_rows: u64,
-    max_mps_rows: usize,
+    mps_rows: PerStepCount,
+    droplets: PerStepCount,
     limited: u64,
     limited_steps: u64,
-    droplets: u64,
-    max_droplets: usize,
     first_limited: Option<f64>,
     /// Particles retired for leaving the domain, by phase index.
     retired: [usize; cushion_kernel::settings::MAX_PHASES],
@@ -735,10 +754,8 @@ impl Totals {
         }
         self.max_speed = self.max_speed.max(r.max_speed);
         self.max_eos_gap = self.max_eos_gap.max(r.max_eos_gap);
-        self.mps_rows += r.replaced_rows as u64;
-        self.max_mps_rows = self.max_mps_rows.max(r.replaced_rows);
-        self.droplets += r.droplets as u64;
-        self.max_droplets = self.max_droplets.max(r.droplets);
+        self.mps_rows.add(r.replaced_rows);
+        self.droplets.add(r.droplets);
         if r.speed_limited > 0 {
             self.limited += r.speed_limited as u64;
             self.limited_steps += 1;
@@ -1234,20 +1251,14 @@ fn drive<const D: usize, S: LinearSolver, B: Boundary<D>>(
         },
         largest_speed_m_per_s: totals.max_speed,
         largest_eos_gap: totals.max_eos_gap,
-        droplets: (sim.settings().droplet_below > 0).then(|| PerStep {
-            mean_per_step: totals.droplets as f64 / steps,
-            max_per_step: totals.max_droplets,
-        }),
+        droplets: (sim.settings().droplet_below > 0).then(|| totals.droplets.per_step(steps)),
         gas_speed_limited: sim.settings().gas_speed_limit.map(|limit| SpeedLimited {
             limit_m_per_s: limit,
             particle_steps: totals.limited,
             steps: totals.limited_steps,
             first_at_s: totals.first_limited,
         }),
-        mps_rows: PerStep {
-            mean_per_step: totals.mps_rows as f64 / totals.steps.max(1) as f64,
-            max_per_step: totals.max_mps_rows,
-        },
+        mps_rows: totals.mps_rows.per_step(steps),
         probes_last: table
             .names
             .iter()
