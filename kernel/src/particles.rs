@@ -25,6 +25,9 @@ pub struct ParticleFlags(pub u8);
 impl ParticleFlags {
     /// On the free surface (Dirichlet pressure).
     pub const FREE_SURFACE: ParticleFlags = ParticleFlags(1);
+    /// A droplet: a liquid particle with fewer neighbours of its own phase than
+    /// `StepSettings::droplet_below`, set at each step's stencils.
+    pub const DROPLET: ParticleFlags = ParticleFlags(2);
 
     /// Whether every bit of `other` is set.
     pub fn contains(self, other: ParticleFlags) -> bool {

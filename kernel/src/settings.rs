@@ -401,6 +401,19 @@ pub struct StepSettings<const D: usize> {
     /// in a corner, is not a compression of the liquid, and solved as one it gave a lone drop
     /// 270 kPa). 0 (the default) turns this off; it only matters with a second phase.
     pub droplet_below: usize,
+    /// One-way droplets: a droplet (see [`StepSettings::droplet_below`]) is carried by the gas
+    /// around it but does not displace it. A gas particle's stencils, density sum and shifting
+    /// leave droplets (and their images) out, a droplet is not shifted, and in the collision
+    /// guard a gas particle bounces off a droplet (the gas takes the whole change, the mass
+    /// ratio's limit). A droplet that a particle of another phase is closer to than the
+    /// collision distance stays a droplet until it has gone (rejoining the liquid would put the
+    /// pair into each other's stencils at a fraction of L0).
+    /// A drop one spacing across cannot be resolved by the gas's stencils: a gas that must flow
+    /// round it reads its own divergence as compression, in a closed box everywhere (the
+    /// drop-in-air reproducer). What it changes: the gas no longer feels the droplets' volume
+    /// (at most the droplets' share of a region, which the step report counts); the droplets
+    /// still feel the gas's pressure and viscosity. Off by default.
+    pub droplet_one_way: bool,
     /// M-matrix guard of the PPE: a row whose GFD Laplacian has a negative weight (which lets
     /// the pressure oscillate from particle to particle) is replaced by the MPS Laplacian
     /// `2d/(λ n₀) Σ w(r_ij)(p_j − p_i)`, whose weights are all positive. The step report counts
@@ -449,6 +462,7 @@ impl<const D: usize> StepSettings<D> {
             shifting: Shifting::default(),
             ballistic_below: 4,
             droplet_below: 0,
+            droplet_one_way: false,
             m_matrix_guard: false,
         }
     }

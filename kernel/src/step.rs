@@ -62,14 +62,23 @@ fn pair_density<const D: usize>(
 
 /// The GFD neighbour selection of a step: cross-phase neighbours within `reach` only (method
 /// notes §2), and gas rows with their own orthant tolerance.
-struct PhaseSelection<'p, const D: usize> {
+/// With [`StepSettings::droplet_one_way`], a gas row leaves droplets and their images out.
+struct PhaseSelection<'p, 'a, const D: usize> {
     phase: &'p [crate::particles::PhaseId],
     reach: Option<f64>,
     settings: &'p StepSettings<D>,
+    particles: &'p Particles<'a, D>,
 }
 
-impl<const D: usize> crate::gfd::Selection for PhaseSelection<'_, D> {
+impl<const D: usize> crate::gfd::Selection for PhaseSelection<'_, '_, D> {
     fn keep(&self, i: usize, j: usize, r: f64) -> bool {
+        if self.settings.droplet_one_way
+            && self.phase[i] != self.phase[j]
+            && is_droplet_of(self.particles, j)
+            && is_gas_phase(self.settings.phase(self.phase[i]))
+        {
+            return false;
+        }
         self.reach
             .is_none_or(|reach| self.phase[i] == self.phase[j] || r <= reach)
     }
@@ -79,6 +88,17 @@ impl<const D: usize> crate::gfd::Selection for PhaseSelection<'_, D> {
             .gas_orthant_tolerance
             .filter(|_| is_gas_phase(self.settings.phase(self.phase[i])))
     }
+}
+
+/// Whether fluid particle or ghost `j` is (an image of) a droplet (flag set by the stencils).
+fn is_droplet_of<const D: usize>(particles: &Particles<'_, D>, j: usize) -> bool {
+    let n = particles.len();
+    let o = if j < n {
+        j
+    } else {
+        particles.ghost_owner(j - n)
+    };
+    particles.flags()[o].contains(ParticleFlags::DROPLET)
 }
 
 /// Whether a phase is compressible (a gas).
@@ -712,7 +732,9 @@ impl<'a, const D: usize, S: LinearSolver> Simulation<'a, D, S> {
         let models = &self.settings.phases;
         for &j in self.gfd.neighbours(i) {
             let j = j as usize;
-            if own_phase && phase[j] != phase[i] {
+            if own_phase && phase[j] != phase[i]
+                || kernel == DensityKernel::W2 && self.one_way_pair(i, j)
+            {
                 continue;
             }
             if j < n_fluid || self.particles.ghost_in_density(j - n_fluid) {
@@ -785,6 +807,7 @@ impl<'a, const D: usize, S: LinearSolver> Simulation<'a, D, S> {
 
     /// The GFD fits on the neighbour lists just searched.
     fn fits(&mut self) -> Result<GfdReport, KernelError> {
+        self.mark_droplets();
         let phase = self.particles.phase_all();
         let points = self.particles.position_all();
         let reach = self
@@ -795,6 +818,7 @@ impl<'a, const D: usize, S: LinearSolver> Simulation<'a, D, S> {
             phase,
             reach,
             settings: &self.settings,
+            particles: &self.particles,
         };
         self.gfd.fit_with(points, self.particles.len(), select)
     }
@@ -1681,7 +1705,13 @@ impl<'a, const D: usize, S: LinearSolver> Simulation<'a, D, S> {
         let phase = self.particles.phase_all();
         let across = sh.across_phases;
         // Whether j counts in i's concentration (and its bounding normal).
-        let counts = |i: usize, j: usize| across || phase[j] == phase[i];
+        let one_way = self.settings.droplet_one_way;
+        let particles = &self.particles;
+        let counts = |i: usize, j: usize| {
+            phase[j] == phase[i]
+                || across
+                    && !(one_way && (is_droplet_of(particles, i) || is_droplet_of(particles, j)))
+        };
         for i in 0..n {
             let mut grad = Vector::<D>::zeros();
             for &j in self.gfd.neighbours(i) {
@@ -1719,7 +1749,10 @@ impl<'a, const D: usize, S: LinearSolver> Simulation<'a, D, S> {
         };
         for (i, vi) in v.iter().enumerate() {
             let mut d = Vector::<D>::zeros();
-            if !self.is_fragment(i, few) && (sh.gas || !self.is_gas(i)) {
+            if !self.is_fragment(i, few)
+                && (sh.gas || !self.is_gas(i))
+                && (!one_way || !self.is_droplet(i))
+            {
                 let grad = self.work.shift[i];
                 let mut shift = -grad * (sh.coefficient * h * vi.norm() * dt);
                 if bounding(i) {
@@ -1763,6 +1796,14 @@ impl<'a, const D: usize, S: LinearSolver> Simulation<'a, D, S> {
         let reach = c.distance * self.settings.spacing;
         let factor = 0.5 * (1.0 + c.restitution);
         let mut pairs = 0;
+        // Whether the pair is a one-way droplet and the gas (tested before the velocities are
+        // borrowed for writing).
+        let one_way = |i: usize, j: usize, f: &crate::particles::FieldsMut<'_, D>| {
+            self.settings.droplet_one_way
+                && f.phase[i] != f.phase[j]
+                && (f.flags[i].contains(ParticleFlags::DROPLET)
+                    || f.flags[j].contains(ParticleFlags::DROPLET))
+        };
         let f = self.particles.fields_mut();
         for i in 0..n {
             for &j in self.gfd.neighbours(i) {
@@ -1778,9 +1819,20 @@ impl<'a, const D: usize, S: LinearSolver> Simulation<'a, D, S> {
                 let normal = d / r;
                 let approach = (f.velocity[j] - f.velocity[i]).dot(&normal);
                 if approach < 0.0 {
-                    let dv = normal * (factor * approach);
-                    f.velocity[i] += dv;
-                    f.velocity[j] -= dv;
+                    if one_way(i, j, &f) {
+                        // A one-way droplet is an obstacle the gas bounces off (the mass
+                        // ratio's limit): the gas particle takes the whole change.
+                        let dv = normal * ((1.0 + c.restitution) * approach);
+                        if f.flags[i].contains(ParticleFlags::DROPLET) {
+                            f.velocity[j] -= dv;
+                        } else {
+                            f.velocity[i] += dv;
+                        }
+                    } else {
+                        let dv = normal * (factor * approach);
+                        f.velocity[i] += dv;
+                        f.velocity[j] -= dv;
+                    }
                     pairs += 1;
                 }
             }
@@ -1788,22 +1840,55 @@ impl<'a, const D: usize, S: LinearSolver> Simulation<'a, D, S> {
         pairs
     }
 
-    /// See [`StepSettings::droplet_below`].
+    /// See [`StepSettings::droplet_below`]: flag set by [`Self::mark_droplets`].
     fn is_droplet(&self, i: usize) -> bool {
+        self.particles.flags()[i].contains(ParticleFlags::DROPLET)
+    }
+
+    /// Flag the droplets of [`StepSettings::droplet_below`] on the neighbour lists just
+    /// searched: liquid particles with fewer neighbours of their own phase than that (their own
+    /// images not counted; every neighbour within the support, whatever the stencils keep).
+    fn mark_droplets(&mut self) {
         let few = self.settings.droplet_below;
-        if few == 0 {
-            return false;
-        }
         let n = self.particles.len();
-        let phase = self.particles.phase_all();
-        let own = self
-            .gfd
-            .neighbours(i)
-            .iter()
-            .map(|&j| j as usize)
-            .filter(|&j| phase[j] == phase[i] && (j < n || self.particles.ghost_owner(j - n) != i))
-            .count();
-        own < few
+        // A one-way droplet that another phase has come closer to than the collision distance
+        // stays one until that particle has gone: rejoining the liquid would put the pair into
+        // each other's stencils at a fraction of L0.
+        let close = self.settings.collision.distance * self.settings.spacing;
+        for i in 0..n {
+            let was = self.particles.flags()[i].contains(ParticleFlags::DROPLET);
+            let overlapped = self.settings.droplet_one_way && was && {
+                let (phase, p) = (self.particles.phase_all(), self.particles.position_all());
+                self.gfd.neighbours(i).iter().any(|&j| {
+                    phase[j as usize] != phase[i] && (p[j as usize] - p[i]).norm() < close
+                })
+            };
+            let droplet = few > 0
+                && !self.is_gas(i)
+                && (overlapped || {
+                    let phase = self.particles.phase_all();
+                    let own = self
+                        .gfd
+                        .neighbours(i)
+                        .iter()
+                        .map(|&j| j as usize)
+                        .filter(|&j| {
+                            phase[j] == phase[i]
+                                && (j < n || self.particles.ghost_owner(j - n) != i)
+                        })
+                        .count();
+                    own < few
+                });
+            self.particles.fields_mut().flags[i].set(ParticleFlags::DROPLET, droplet);
+        }
+    }
+
+    /// With [`StepSettings::droplet_one_way`], whether `i` and `j` are a droplet (or its image)
+    /// and a particle of another phase, which do not act on each other.
+    fn one_way_pair(&self, i: usize, j: usize) -> bool {
+        self.settings.droplet_one_way
+            && self.particles.phase_all()[i] != self.particles.phase_all()[j]
+            && (is_droplet_of(&self.particles, i) || is_droplet_of(&self.particles, j))
     }
 
     /// Whether particle `i` is a fragment: fewer than `few` neighbours (ghosts included) or a

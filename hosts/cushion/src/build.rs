@@ -134,6 +134,9 @@ pub fn settings<const D: usize>(scene: &Scene) -> StepSettings<D> {
     if let Some(k) = n.droplet_below {
         s.droplet_below = k;
     }
+    if let Some(w) = n.droplet_one_way {
+        s.droplet_one_way = w;
+    }
     if let Some(r) = n.retire_outside {
         s.retire_outside = r;
     }

@@ -628,6 +628,10 @@ pub struct Numerics {
     /// `StepSettings::droplet_below`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub droplet_below: Option<usize>,
+    /// Droplets are carried by the gas around them but do not displace it (default false; see
+    /// `StepSettings::droplet_one_way`). Needs `droplet_below`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub droplet_one_way: Option<bool>,
 }
 
 /// Which neighbours the density sum counts.
@@ -1382,6 +1386,13 @@ impl Scene {
         {
             e.add("numerics.droplet_below", k, "must be in 0..=64 neighbours");
         }
+        if n.droplet_one_way == Some(true) && n.droplet_below.unwrap_or(0) == 0 {
+            e.add(
+                "numerics.droplet_one_way",
+                true,
+                "needs numerics.droplet_below > 0 (which particles are droplets)",
+            );
+        }
         if let Some(m) = n.max_neighbours
             && !(8..=512).contains(&m)
         {
@@ -1641,6 +1652,32 @@ mod tests {
         let fields: Vec<String> = s.validate().into_iter().map(|e| e.field).collect();
         for f in ["spacing", "phases[0].density", "fluid[0].phase"] {
             assert!(fields.iter().any(|x| x == f), "{f} in {fields:?}");
+        }
+    }
+    #[test]
+    fn one_way_droplets_need_a_droplet_count() {
+        let text = crate::builtin::get("two-layer-box").expect("built-in").text;
+        for (sets, bad) in [
+            (vec!["numerics.droplet_one_way=true"], true),
+            (
+                vec!["numerics.droplet_one_way=true", "numerics.droplet_below=0"],
+                true,
+            ),
+            (
+                vec!["numerics.droplet_one_way=true", "numerics.droplet_below=3"],
+                false,
+            ),
+        ] {
+            let sets: Vec<String> = sets.into_iter().map(String::from).collect();
+            let s = Scene::parse_with(text, &sets).expect("parses");
+            let errors = s.validate();
+            let named = errors
+                .iter()
+                .find(|e| e.field == "numerics.droplet_one_way");
+            assert_eq!(named.is_some(), bad, "{sets:?}: {errors:?}");
+            if let Some(e) = named {
+                assert!(e.problem.contains("droplet_below"), "{}", e.problem);
+            }
         }
     }
 }

@@ -191,3 +191,65 @@ fn a_lone_drop_takes_the_pressure_of_the_air_around_it() {
         "without the treatment the drop's pressure is its own"
     );
 }
+
+/// `numerics.droplet_one_way`: the lone drop falls through the closed box of air for 0.12 s as
+/// it would without air (v = −g t within 1 %), and the air keeps its initial pressure: its mean
+/// stays within 1 Pa of its start, where with the drop displacing it (two-way) the mean has
+/// risen by more than a kilopascal (the run blows up at 0.154 s).
+#[test]
+fn a_one_way_drop_falls_freely_and_leaves_the_air_as_it_was() {
+    let scene = reproducer("drop-in-air.toml");
+    let mut rise = Vec::new();
+    for one_way in [false, true] {
+        let out = scratch(&format!("interface_one_way_{one_way}"));
+        let set = format!("numerics.droplet_one_way={one_way}");
+        let (o, summary) = common::run_scene(
+            scene.to_str().expect("path"),
+            &out,
+            &[
+                "numerics.droplet_below=3",
+                &set,
+                "end_time=0.12",
+                "output.frame_every=0.12",
+            ],
+        );
+        let text = String::from_utf8_lossy(&o.stdout);
+        assert_eq!(summary["status"], "completed", "{text}");
+        let probes = std::fs::read_to_string(out.join("probes.csv")).expect("probes");
+        let air_mean =
+            |line: &str| -> f64 { line.split(',').nth(1).expect("column").parse().expect("Pa") };
+        let mut lines = probes.lines().skip(1);
+        let first = air_mean(lines.next().expect("first row"));
+        let last = air_mean(probes.lines().last().expect("last row"));
+        let arrays = last_frame(&out, &["velocity", "phase"]);
+        let (velocity, phase) = (&arrays[0], &arrays[1]);
+        let k = (0..phase.len())
+            .find(|&k| phase[k] == 0.0)
+            .expect("the drop");
+        let vy = velocity[3 * k + 1];
+        let t = summary["simulated_time_s"].as_f64().expect("time");
+        println!(
+            "one_way = {one_way}: air mean {first:.2} → {last:.2} Pa ({:+.2} Pa) by {t:.3} s, \
+             drop vy {vy:.4} m/s against −g t = {:.4}",
+            last - first,
+            -9.81 * t
+        );
+        rise.push(last - first);
+        if one_way {
+            assert!(
+                (vy + 9.81 * t).abs() < 0.01 * 9.81 * t,
+                "the one-way drop falls at {vy} m/s, not −g t"
+            );
+        }
+    }
+    assert!(
+        rise[1].abs() < 1.0,
+        "one-way: the air moved by {} Pa",
+        rise[1]
+    );
+    assert!(
+        rise[0] > 100.0,
+        "two-way: the air rose by only {} Pa",
+        rise[0]
+    );
+}
