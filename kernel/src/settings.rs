@@ -414,6 +414,17 @@ pub struct StepSettings<const D: usize> {
     /// (at most the droplets' share of a region, which the step report counts); the droplets
     /// still feel the gas's pressure and viscosity. Off by default.
     pub droplet_one_way: bool,
+    /// The gas fills what the liquid leaves of a closed, rigid container, so its total volume
+    /// is fixed: after each solve every pressure (gas and liquid) is shifted by one constant so
+    /// that the gas particles' volumes by the equation of state, `Σ ρ₀/ρ(p)` over the gas,
+    /// keep their initial sum. A uniform shift changes no pressure difference, so no force of
+    /// that step; it removes the drift of the gas's pressure level, which the GFD divergence
+    /// (not conservative: its volume-weighted sum over a closed box is not zero) integrates
+    /// into every gas particle's state (in the 2P dam break the air reads itself compressed by
+    /// 1 % at 0.2 s and 6 % at 2 s while its volume has not changed by 0.5 %). Not for a gas
+    /// open to an atmosphere (a free surface), behind a moving wall, or losing particles. The
+    /// step report gives the shift. Off by default.
+    pub closed_gas_volume: bool,
     /// M-matrix guard of the PPE: a row whose GFD Laplacian has a negative weight (which lets
     /// the pressure oscillate from particle to particle) is replaced by the MPS Laplacian
     /// `2d/(λ n₀) Σ w(r_ij)(p_j − p_i)`, whose weights are all positive. The step report counts
@@ -463,6 +474,7 @@ impl<const D: usize> StepSettings<D> {
             ballistic_below: 4,
             droplet_below: 0,
             droplet_one_way: false,
+            closed_gas_volume: false,
             m_matrix_guard: false,
         }
     }

@@ -209,6 +209,8 @@ pub struct StepReport {
     /// exact projection never adds energy; a positive value measures how far the discrete one
     /// is from it.
     pub projection_energy: f64,
+    /// The uniform pressure shift (Pa) of [`StepSettings::closed_gas_volume`] this step.
+    pub gas_level_shift: f64,
     /// Largest relative gap, over gas particles, between the density from the kernel sum
     /// (Eq. 6 with w₂) and the density of the solved pressure by the equation of state (Eq. 18):
     /// a consistency check of the compressible solve.
@@ -309,6 +311,9 @@ pub struct StepState<'s, const D: usize> {
     pub initialised: bool,
     /// n₀.
     pub reference_number_density: f64,
+    /// The gas's total volume `Σ ρ₀/ρ(p)` at the start, in particle volumes (for
+    /// [`StepSettings::closed_gas_volume`]).
+    pub gas_volume: f64,
     /// Positions (m).
     pub position: &'s [Vector<D>],
     /// Velocities (m/s).
@@ -383,6 +388,9 @@ pub struct Simulation<'a, const D: usize, S> {
     steps: u64,
     initialised: bool,
     reference_number_density: f64,
+    /// See [`StepState::gas_volume`].
+    gas_volume: f64,
+    gas_level_shift: f64,
     ballistic: usize,
     replaced_rows: usize,
     speed_limited: usize,
@@ -457,6 +465,8 @@ impl<'a, const D: usize, S: LinearSolver> Simulation<'a, D, S> {
             steps: 0,
             initialised: false,
             reference_number_density: 0.0,
+            gas_volume: 0.0,
+            gas_level_shift: 0.0,
             ballistic: 0,
             replaced_rows: 0,
             speed_limited: 0,
@@ -536,6 +546,7 @@ impl<'a, const D: usize, S: LinearSolver> Simulation<'a, D, S> {
             steps: self.steps,
             initialised: self.initialised,
             reference_number_density: self.reference_number_density,
+            gas_volume: self.gas_volume,
             position: self.particles.position(),
             velocity: self.particles.velocity(),
             pressure: self.particles.pressure(),
@@ -623,6 +634,7 @@ impl<'a, const D: usize, S: LinearSolver> Simulation<'a, D, S> {
         self.steps = state.steps;
         self.initialised = state.initialised;
         self.reference_number_density = state.reference_number_density;
+        self.gas_volume = state.gas_volume;
         Ok(())
     }
 
@@ -789,6 +801,7 @@ impl<'a, const D: usize, S: LinearSolver> Simulation<'a, D, S> {
             n0 = n0.max(ni);
         }
         self.reference_number_density = n0;
+        self.gas_volume = self.gas_volume_at(0.0);
         self.initialised = true;
         Ok(())
     }
@@ -943,6 +956,7 @@ impl<'a, const D: usize, S: LinearSolver> Simulation<'a, D, S> {
         report.speed_limited = self.speed_limited;
         report.droplets = self.droplets;
         report.projection_energy = self.projection_work;
+        report.gas_level_shift = self.gas_level_shift;
         lap(Stage::Corrector, clock, &mut report);
 
         // 9. Plugins, checks.
@@ -1581,6 +1595,11 @@ impl<'a, const D: usize, S: LinearSolver> Simulation<'a, D, S> {
             x.iter_mut().for_each(|q| *q /= theta);
         }
         self.particles.pressure_mut().copy_from_slice(x);
+        self.gas_level_shift = if self.settings.closed_gas_volume {
+            self.hold_gas_volume()
+        } else {
+            0.0
+        };
         if self.effects().contains(Effects::NO_TENSION) {
             let phases = &self.settings.phases;
             let f = self.particles.fields_mut();
@@ -1603,6 +1622,57 @@ impl<'a, const D: usize, S: LinearSolver> Simulation<'a, D, S> {
         }
         self.particles.refresh_ghost_pressures();
         Ok(info)
+    }
+
+    /// The gas's total volume in particle volumes, `Σ ρ₀/ρ(p + shift)` over the gas particles
+    /// (ρ by the polytropic law, Eq. 18), and its derivative with respect to the shift.
+    fn gas_volume_and_slope(&self, shift: f64) -> (f64, f64) {
+        let p_atm = self.settings.atmospheric_pressure;
+        let (mut volume, mut slope) = (0.0, 0.0);
+        for (p, ph) in self.particles.pressure().iter().zip(self.particles.phase()) {
+            let Some(PhaseModel::Polytropic {
+                index,
+                reference_pressure,
+            }) = self.settings.phase(*ph).map(|ph| ph.model)
+            else {
+                continue;
+            };
+            let p_abs = (p_atm + p + shift).max(1e-6 * reference_pressure);
+            let v = libm::pow(p_abs / reference_pressure, -1.0 / index);
+            volume += v;
+            slope -= v / (index * p_abs);
+        }
+        (volume, slope)
+    }
+
+    /// [`Self::gas_volume_and_slope`]'s volume.
+    fn gas_volume_at(&self, shift: f64) -> f64 {
+        self.gas_volume_and_slope(shift).0
+    }
+
+    /// See [`StepSettings::closed_gas_volume`]: the uniform shift that gives the gas its
+    /// initial total volume (Newton on the one unknown; the volume is smooth and monotone in
+    /// it), applied to every fluid particle's pressure. Returns the shift (Pa).
+    fn hold_gas_volume(&mut self) -> f64 {
+        if self.gas_volume <= 0.0 {
+            return 0.0;
+        }
+        let mut shift = 0.0;
+        for _ in 0..8 {
+            let (v, dv) = self.gas_volume_and_slope(shift);
+            if dv == 0.0 {
+                return 0.0;
+            }
+            let step = (v - self.gas_volume) / dv;
+            shift -= step;
+            if libm::fabs(step) < 1e-9 * self.settings.atmospheric_pressure {
+                break;
+            }
+        }
+        for p in self.particles.pressure_mut() {
+            *p += shift;
+        }
+        shift
     }
 
     /// Eqs. 9–10: `v = v* − Δt (∇p/ρ)` (Eq. 12), then the collision guard if it is on, then

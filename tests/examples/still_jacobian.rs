@@ -105,6 +105,7 @@ fn main() {
             steps,
             initialised: init,
             reference_number_density: n0,
+            gas_volume: 0.0,
             position: &p,
             velocity: &v,
             pressure: &pre,

@@ -78,6 +78,10 @@ pub struct Checkpoint {
     pub initialised: bool,
     /// Kernel: n₀.
     pub reference_number_density: f64,
+    /// Kernel: the gas's initial total volume (`numerics.closed_gas_volume`), in particle
+    /// volumes; absent in older checkpoints (the constraint then stays off).
+    #[serde(default)]
+    pub gas_volume: f64,
     /// Positions, D per particle.
     pub position: Vec<f64>,
     /// Velocities, D per particle.
@@ -267,6 +271,7 @@ fn checkpoint<const D: usize, S: LinearSolver>(
         steps: st.steps,
         initialised: st.initialised,
         reference_number_density: st.reference_number_density,
+        gas_volume: st.gas_volume,
         position: flatten(st.position),
         velocity: flatten(st.velocity),
         pressure: st.pressure.to_vec(),
@@ -351,6 +356,7 @@ fn restore<const D: usize, S: LinearSolver>(
         steps: c.steps,
         initialised: c.initialised,
         reference_number_density: c.reference_number_density,
+        gas_volume: c.gas_volume,
         position: &position,
         velocity: &velocity,
         pressure: &c.pressure,
@@ -587,6 +593,9 @@ struct Summary<'a> {
     /// Gas particles slowed to `numerics.gas_speed_limit`, when it is set.
     #[serde(skip_serializing_if = "Option::is_none")]
     gas_speed_limited: Option<SpeedLimited>,
+    /// The pressure level shifts of `numerics.closed_gas_volume`, when it is set.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    gas_level_shift: Option<LevelShift>,
     probes_last: BTreeMap<String, f64>,
     frames: usize,
     outputs: Vec<String>,
@@ -603,6 +612,14 @@ struct SpeedLimited {
     particle_steps: u64,
     steps: u64,
     first_at_s: Option<f64>,
+}
+
+/// The uniform pressure shifts that held the gas's total volume: their sum (the drift of the
+/// gas's pressure level they removed) and the largest in one step.
+#[derive(Serialize)]
+struct LevelShift {
+    total_pa: f64,
+    largest_step_pa: f64,
 }
 
 /// A count per step: its mean and largest.
@@ -739,6 +756,8 @@ struct Totals {
     limited: u64,
     limited_steps: u64,
     first_limited: Option<f64>,
+    level_shift: f64,
+    largest_level_shift: f64,
     /// Particles retired for leaving the domain, by phase index.
     retired: [usize; cushion_kernel::settings::MAX_PHASES],
 }
@@ -760,6 +779,10 @@ impl Totals {
             self.limited += r.speed_limited as u64;
             self.limited_steps += 1;
             self.first_limited.get_or_insert(r.time);
+        }
+        self.level_shift += r.gas_level_shift;
+        if r.gas_level_shift.abs() > self.largest_level_shift.abs() {
+            self.largest_level_shift = r.gas_level_shift;
         }
         for (t, k) in self.retired.iter_mut().zip(r.retired) {
             *t += k;
@@ -1258,6 +1281,10 @@ fn drive<const D: usize, S: LinearSolver, B: Boundary<D>>(
             steps: totals.limited_steps,
             first_at_s: totals.first_limited,
         }),
+        gas_level_shift: sim.settings().closed_gas_volume.then_some(LevelShift {
+            total_pa: totals.level_shift,
+            largest_step_pa: totals.largest_level_shift,
+        }),
         mps_rows: totals.mps_rows.per_step(steps),
         probes_last: table
             .names
@@ -1325,6 +1352,12 @@ fn print_summary(s: &Summary<'_>, out: &Path) {
             l.first_at_s
                 .map(|t| format!(", the first at t = {t:.4} s"))
                 .unwrap_or_default()
+        );
+    }
+    if let Some(l) = &s.gas_level_shift {
+        println!(
+            "closed gas volume: pressure level shifted by {:+.1} Pa in all (largest step {:+.2} Pa)",
+            l.total_pa, l.largest_step_pa
         );
     }
     for (phase, r) in &s.retired {

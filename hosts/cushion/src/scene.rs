@@ -632,6 +632,12 @@ pub struct Numerics {
     /// `StepSettings::droplet_one_way`). Needs `droplet_below`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub droplet_one_way: Option<bool>,
+    /// The gas fills what the liquid leaves of a closed, rigid container: its total volume is
+    /// held by a uniform pressure shift after each solve (default false; see
+    /// `StepSettings::closed_gas_volume`). Not with a free surface, moving walls or
+    /// `retire_outside`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub closed_gas_volume: Option<bool>,
 }
 
 /// Which neighbours the density sum counts.
@@ -1393,6 +1399,34 @@ impl Scene {
                 "needs numerics.droplet_below > 0 (which particles are droplets)",
             );
         }
+        if n.closed_gas_volume == Some(true) {
+            let open = [
+                (
+                    Effect::FreeSurface,
+                    "a free surface (the gas meets an atmosphere)",
+                ),
+                (
+                    Effect::MovingWalls,
+                    "moving walls (the container's volume changes)",
+                ),
+            ];
+            for (effect, why) in open {
+                if self.effects.contains(&effect) {
+                    e.add(
+                        "numerics.closed_gas_volume",
+                        true,
+                        &format!("is for a closed, rigid container: not with {why}"),
+                    );
+                }
+            }
+            if n.retire_outside == Some(true) {
+                e.add(
+                    "numerics.closed_gas_volume",
+                    true,
+                    "is for a closed container: not with numerics.retire_outside",
+                );
+            }
+        }
         if let Some(m) = n.max_neighbours
             && !(8..=512).contains(&m)
         {
@@ -1654,6 +1688,29 @@ mod tests {
             assert!(fields.iter().any(|x| x == f), "{f} in {fields:?}");
         }
     }
+    #[test]
+    fn a_closed_gas_volume_is_for_a_closed_rigid_container() {
+        for (scene, sets, bad) in [
+            ("dam-break-2p", vec![], false),
+            ("dam-break-2p", vec!["numerics.retire_outside=true"], true),
+            (
+                "two-layer-box",
+                vec![r#"effects=["gravity","free-surface"]"#],
+                true,
+            ),
+        ] {
+            let text = crate::builtin::get(scene).expect("built-in").text;
+            let mut sets: Vec<String> = sets.into_iter().map(String::from).collect();
+            sets.push("numerics.closed_gas_volume=true".into());
+            let s = Scene::parse_with(text, &sets).expect("parses");
+            let errors = s.validate();
+            let named = errors
+                .iter()
+                .find(|e| e.field == "numerics.closed_gas_volume");
+            assert_eq!(named.is_some(), bad, "{scene} {sets:?}: {errors:?}");
+        }
+    }
+
     #[test]
     fn one_way_droplets_need_a_droplet_count() {
         let text = crate::builtin::get("two-layer-box").expect("built-in").text;

@@ -38,12 +38,18 @@ fn scratch(name: &str) -> PathBuf {
 
 /// The named arrays of the last ParaView frame of a run (ASCII VTK PolyData).
 fn last_frame(out: &Path, names: &[&str]) -> Vec<Vec<f64>> {
+    frame(out, true, names)
+}
+
+/// The named arrays of the first or (`last`) the last frame of a run.
+fn frame(out: &Path, last: bool, names: &[&str]) -> Vec<Vec<f64>> {
     let mut frames: Vec<_> = std::fs::read_dir(out.join("frames"))
         .expect("frames")
         .map(|e| e.expect("entry").path())
         .collect();
     frames.sort();
-    let vtp = std::fs::read_to_string(frames.last().expect("a frame")).expect("frame");
+    let path = if last { frames.last() } else { frames.first() };
+    let vtp = std::fs::read_to_string(path.expect("a frame")).expect("frame");
     names
         .iter()
         .map(|name| {
@@ -252,4 +258,113 @@ fn a_one_way_drop_falls_freely_and_leaves_the_air_as_it_was() {
         "two-way: the air rose by only {} Pa",
         rise[0]
     );
+}
+
+/// The kinetic energy (J per metre of depth, at the initial density) and the closest pair
+/// (m) of the last frame of a 2D run at spacing `l0`.
+fn energy_and_closest(out: &Path, l0: f64, density: f64) -> (f64, f64) {
+    let arrays = last_frame(out, &["velocity", "position"]);
+    let (v, x) = (&arrays[0], &arrays[1]);
+    let n = v.len() / 3;
+    let energy = (0..n)
+        .map(|k| 0.5 * density * l0 * l0 * (v[3 * k].powi(2) + v[3 * k + 1].powi(2)))
+        .sum();
+    let mut closest = f64::MAX;
+    for a in 0..n {
+        for b in a + 1..n {
+            let d = ((x[3 * a] - x[3 * b]).powi(2) + (x[3 * a + 1] - x[3 * b + 1]).powi(2)).sqrt();
+            closest = closest.min(d);
+        }
+    }
+    (energy, closest)
+}
+
+/// `numerics.closed_gas_volume` on the gas alone in motion (docs/reproducers/air-vortex.toml:
+/// a rotating core of air in a closed box of air): without it the air's pressure level drifts
+/// up, uniformly (more than 100 Pa by 0.05 s); with it the level stays within 1 Pa of the
+/// start, and the particles are where they are without it to within 1e-4 L0 (a uniform shift
+/// changes no pressure difference).
+#[test]
+fn a_closed_gas_volume_holds_the_level_and_moves_nothing() {
+    let scene = reproducer("air-vortex.toml");
+    let mut runs = Vec::new();
+    for closed in [false, true] {
+        let out = scratch(&format!("interface_closed_{closed}"));
+        let set = format!("numerics.closed_gas_volume={closed}");
+        let (o, summary) = common::run_scene(
+            scene.to_str().expect("path"),
+            &out,
+            &[&set, "end_time=0.05", "output.frame_every=0.05"],
+        );
+        let text = String::from_utf8_lossy(&o.stdout);
+        assert_eq!(summary["status"], "completed", "{text}");
+        let arrays = last_frame(&out, &["pressure", "position"]);
+        let mean = arrays[0].iter().sum::<f64>() / arrays[0].len() as f64;
+        println!(
+            "closed_gas_volume = {closed}: mean gauge pressure {mean:.2} Pa at 0.05 s, shifts {}",
+            summary["gas_level_shift"]
+        );
+        if closed {
+            assert!(summary["gas_level_shift"]["total_pa"].as_f64().is_some());
+        } else {
+            assert!(summary.get("gas_level_shift").is_none());
+        }
+        runs.push((mean, arrays[1].clone()));
+    }
+    assert!(
+        runs[0].0 > 100.0,
+        "the open level rose by only {} Pa",
+        runs[0].0
+    );
+    assert!(runs[1].0.abs() < 1.0, "the held level is {} Pa", runs[1].0);
+    let moved = runs[0]
+        .1
+        .iter()
+        .zip(&runs[1].1)
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0, f64::max);
+    println!("largest position difference {:.2e} L0", moved / 0.02);
+    assert!(
+        moved < 1e-4 * 0.02,
+        "the shift moved a particle by {moved} m"
+    );
+}
+
+/// The gas alone in motion stays stable with gas shifting (issue 8's stability criteria): the
+/// rotating core of docs/reproducers/air-vortex.toml at L0 = 0.01 m (400 particles) for 0.3 s
+/// keeps its kinetic energy below the initial and no pair closer than 0.5 L0 (without shifting
+/// the pairs close to 0.22 L0 and the run blows up at 0.167 s, see the scene's header).
+#[test]
+fn the_gas_in_motion_keeps_its_spacing_and_energy_with_gas_shifting() {
+    let scene = reproducer("air-vortex.toml");
+    let l0 = 0.01;
+    let out = scratch("interface_vortex_shifting");
+    let (o, summary) = common::run_scene(
+        scene.to_str().expect("path"),
+        &out,
+        &[
+            "spacing=0.01",
+            r#"effects=["viscosity","compressibility","shifting"]"#,
+            "numerics.shift_gas=true",
+            "output.frame_every=0.3",
+        ],
+    );
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert_eq!(summary["status"], "completed", "{text}");
+    // The initial energy from the first frame's velocities (the core's solid rotation).
+    let first: f64 = frame(&out, false, &["velocity"])[0]
+        .chunks(3)
+        .map(|c| 0.5 * 1.204 * l0 * l0 * (c[0] * c[0] + c[1] * c[1]))
+        .sum();
+    let (energy, closest) = energy_and_closest(&out, l0, 1.204);
+    println!(
+        "kinetic energy {energy:.3e} J/m of {first:.3e} at the start ({:.3}), closest pair {:.2} L0",
+        energy / first,
+        closest / l0
+    );
+    assert!(
+        energy > 0.0 && energy < first,
+        "energy {energy} against {first}"
+    );
+    assert!(closest > 0.5 * l0, "closest pair {} L0", closest / l0);
 }
