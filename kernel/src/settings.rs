@@ -332,6 +332,13 @@ pub struct StepSettings<const D: usize> {
     /// off: the paper's mean. In the 2D injection it is what keeps the interface regular past
     /// ≈ 2.3 s at Δt = 5e-4 s and in a 0.1 m wide tube.
     pub spacing_weighted_interface: bool,
+    /// ρ̄_ij of a cross-phase pair as the mean density along the segment i–j,
+    /// `θ ρ_i + (1 − θ) ρ_j`, with θ the share of the segment on i's side of the interface,
+    /// `h_i/(h_i + h_j)`, h a particle's distance to the interface (its nearest particle of
+    /// another phase less half a spacing). For neighbours on either side of the interface
+    /// (h = L0/2 each) it is the paper's mean; for a pair two spacings apart it counts the
+    /// phase the segment mostly runs through. Overrides `spacing_weighted_interface`.
+    pub interface_fraction: bool,
     /// In a gas particle's density sum (Eq. 6), a liquid neighbour counts as the number of gas
     /// particles that would fill its volume, the gas's compression ratio `ρ/ρ₀` (at its
     /// equation-of-state density; both phases start at the spacing L0). A liquid neighbour
@@ -463,6 +470,7 @@ impl<const D: usize> StepSettings<D> {
             gas_orthant_tolerance: Some(1e-9),
             gas_ghost_density: true,
             spacing_weighted_interface: true,
+            interface_fraction: false,
             gas_volume_weighting: true,
             surface_taper: None,
             density_filter: false,

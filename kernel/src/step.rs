@@ -38,7 +38,34 @@ pub fn polytropic_density(rho_ref: f64, p_ref: f64, index: f64, p: f64) -> f64 {
 /// ρ̄_ij of Eqs. 12–13: the mean `(ρ_i + ρ_j)/2`, or for a cross-phase pair with `weighted`
 /// the spacing-weighted `(s_i ρ_i + s_j ρ_j)/(s_i + s_j)`, `s = (ρ₀/ρ)^(1/d)` (see
 /// [`StepSettings::spacing_weighted_interface`]).
+/// The distance from point `k` (fluid particle or ghost, which takes its owner's) to the
+/// interface: its nearest neighbour of another phase less half a spacing, at least 0.05 L0.
+fn interface_distance<const D: usize>(
+    gfd: &GfdOperator<'_, D>,
+    particles: &Particles<'_, D>,
+    l0: f64,
+    k: usize,
+) -> f64 {
+    let n = particles.len();
+    let o = if k < n {
+        k
+    } else {
+        particles.ghost_owner(k - n)
+    };
+    let (p, ph) = (particles.position_all(), particles.phase_all());
+    let mut d = f64::INFINITY;
+    for &j in gfd.neighbours(o) {
+        let j = j as usize;
+        if ph[j] != ph[o] {
+            d = d.min((p[j] - p[o]).norm());
+        }
+    }
+    (d - 0.5 * l0).max(0.05 * l0)
+}
+
+#[allow(clippy::too_many_arguments)]
 fn pair_density<const D: usize>(
+    fraction: Option<(&GfdOperator<'_, D>, &Particles<'_, D>, f64)>,
     weighted: bool,
     rho: &[f64],
     rho0: &[f64],
@@ -47,7 +74,20 @@ fn pair_density<const D: usize>(
     j: usize,
 ) -> f64 {
     let (ri, rj) = (rho[i], rho[j]);
-    if !weighted || phase[i] == phase[j] {
+    if phase[i] == phase[j] {
+        return 0.5 * (ri + rj);
+    }
+    if let Some((gfd, particles, l0)) = fraction {
+        // The share of the segment i–j on i's side of the interface, from each end's distance
+        // to it (half a spacing short of its nearest particle of another phase).
+        let (hi, hj) = (
+            interface_distance(gfd, particles, l0, i),
+            interface_distance(gfd, particles, l0, j),
+        );
+        let theta = hi / (hi + hj);
+        return theta * ri + (1.0 - theta) * rj;
+    }
+    if !weighted {
         return 0.5 * (ri + rj);
     }
     // The d-th root; sqrt and cbrt rather than pow (pow was 5 % of a two-phase step).
@@ -209,6 +249,14 @@ pub struct StepReport {
     /// exact projection never adds energy; a positive value measures how far the discrete one
     /// is from it.
     pub projection_energy: f64,
+    /// The gas particles' share of [`StepReport::projection_energy`] (same units).
+    pub projection_energy_gas: f64,
+    /// Kinetic energy the collision guard changed, `Σ ρ₀ (|v|² − |v_before|²)/2` (J/m³ per
+    /// particle, like [`StepReport::projection_energy`]; ≤ 0 for a restitution ≤ 1 between
+    /// equal particles).
+    pub collision_energy: f64,
+    /// Kinetic energy the gas speed limit took out (same units, ≤ 0).
+    pub speed_limit_energy: f64,
     /// The uniform pressure shift (Pa) of [`StepSettings::closed_gas_volume`] this step.
     pub gas_level_shift: f64,
     /// Largest relative gap, over gas particles, between the density from the kernel sum
@@ -396,6 +444,9 @@ pub struct Simulation<'a, const D: usize, S> {
     speed_limited: usize,
     droplets: usize,
     projection_work: f64,
+    /// The gas's projection work, the collision guard's and the speed limit's energy changes
+    /// of the last corrector (see [`StepReport`]).
+    energy_changes: [f64; 3],
     /// 2d/(λ n₀) of the MPS Laplacian on the lattice.
     mps_laplacian: f64,
     /// The w₂ lattice table for the calibrated gas density, when it is on.
@@ -472,6 +523,7 @@ impl<'a, const D: usize, S: LinearSolver> Simulation<'a, D, S> {
             speed_limited: 0,
             droplets: 0,
             projection_work: 0.0,
+            energy_changes: [0.0; 3],
             mps_laplacian: 0.0,
             gas_lattice: (settings_gas_estimate == DensityEstimate::Calibrated).then(|| {
                 crate::density::LatticeDensity::new::<D>(DensityKernel::W2, spacing, support)
@@ -956,6 +1008,9 @@ impl<'a, const D: usize, S: LinearSolver> Simulation<'a, D, S> {
         report.speed_limited = self.speed_limited;
         report.droplets = self.droplets;
         report.projection_energy = self.projection_work;
+        report.projection_energy_gas = self.energy_changes[0];
+        report.collision_energy = self.energy_changes[1];
+        report.speed_limit_energy = self.energy_changes[2];
         report.gas_level_shift = self.gas_level_shift;
         lap(Stage::Corrector, clock, &mut report);
 
@@ -1190,8 +1245,13 @@ impl<'a, const D: usize, S: LinearSolver> Simulation<'a, D, S> {
                 self.particles.rest_density_all(),
                 self.particles.phase_all(),
             );
-            let pair_density =
-                |i: usize, j: usize| pair_density::<D>(weighted, rho, rho0_all, phase_all, i, j);
+            let fraction =
+                self.settings
+                    .interface_fraction
+                    .then_some((gfd, particles, self.settings.spacing));
+            let pair_density = |i: usize, j: usize| {
+                pair_density::<D>(fraction, weighted, rho, rho0_all, phase_all, i, j)
+            };
             let mps_laplacian = self.mps_laplacian;
             let guard = self.settings.m_matrix_guard;
             let re = self.settings.gfd.support;
@@ -1384,6 +1444,11 @@ impl<'a, const D: usize, S: LinearSolver> Simulation<'a, D, S> {
     /// ρ̄_ij of Eqs. 12–13 (see [`StepSettings::spacing_weighted_interface`]).
     fn pair_density(&self, i: usize, j: usize) -> f64 {
         pair_density::<D>(
+            self.settings.interface_fraction.then_some((
+                &self.gfd,
+                &self.particles,
+                self.settings.spacing,
+            )),
             self.settings.spacing_weighted_interface,
             &self.work.density,
             self.particles.rest_density_all(),
@@ -1682,7 +1747,7 @@ impl<'a, const D: usize, S: LinearSolver> Simulation<'a, D, S> {
         let rho = &self.work.density;
         let few = self.settings.ballistic_below;
         let mut ballistic = 0;
-        let mut work = 0.0;
+        let (mut work, mut gas_work) = (0.0, 0.0);
         for i in 0..n {
             if self.is_fragment(i, few) {
                 ballistic += 1;
@@ -1710,20 +1775,40 @@ impl<'a, const D: usize, S: LinearSolver> Simulation<'a, D, S> {
             self.work.old_gradient[i] = g;
             let v = v_star - g * (self.settings.pressure_theta * dt);
             // Kinetic energy the projection added, per unit volume: ρ₀ (|v|² − |v*|²)/2.
-            work +=
+            let w =
                 0.5 * self.particles.rest_density()[i] * (v.norm_squared() - v_star.norm_squared());
+            work += w;
+            if self.is_gas(i) {
+                gas_work += w;
+            }
             self.particles.velocity_mut()[i] = v;
         }
         self.projection_work = work;
+        self.energy_changes[0] = gas_work;
+        let kinetic = |p: &Particles<'a, D>| -> f64 {
+            p.velocity()
+                .iter()
+                .zip(p.rest_density())
+                .map(|(v, rho0)| 0.5 * rho0 * v.norm_squared())
+                .sum()
+        };
+        let before = kinetic(&self.particles);
         self.ballistic = ballistic;
         let collisions = if self.effects().contains(Effects::COLLISION) {
             self.collide()
         } else {
             0
         };
+        let collided = kinetic(&self.particles);
+        self.energy_changes[1] = collided - before;
         self.speed_limited = match self.settings.gas_speed_limit {
             Some(limit) => self.limit_gas_speed(limit),
             None => 0,
+        };
+        self.energy_changes[2] = if self.speed_limited > 0 {
+            kinetic(&self.particles) - collided
+        } else {
+            0.0
         };
         let f = self.particles.fields_mut();
         for i in 0..n {

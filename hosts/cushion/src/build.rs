@@ -137,6 +137,9 @@ pub fn settings<const D: usize>(scene: &Scene) -> StepSettings<D> {
     if let Some(w) = n.droplet_one_way {
         s.droplet_one_way = w;
     }
+    if let Some(f) = n.interface_fraction {
+        s.interface_fraction = f;
+    }
     if let Some(c) = n.closed_gas_volume {
         s.closed_gas_volume = c;
     }

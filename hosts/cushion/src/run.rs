@@ -593,6 +593,8 @@ struct Summary<'a> {
     /// Gas particles slowed to `numerics.gas_speed_limit`, when it is set.
     #[serde(skip_serializing_if = "Option::is_none")]
     gas_speed_limited: Option<SpeedLimited>,
+    /// Kinetic energy the corrector's stages changed over the run.
+    energy_budget: EnergyBudget,
     /// The pressure level shifts of `numerics.closed_gas_volume`, when it is set.
     #[serde(skip_serializing_if = "Option::is_none")]
     gas_level_shift: Option<LevelShift>,
@@ -612,6 +614,19 @@ struct SpeedLimited {
     particle_steps: u64,
     steps: u64,
     first_at_s: Option<f64>,
+}
+
+/// Kinetic energy changed by the corrector's stages, summed over the run, with each particle's
+/// mass taken as ρ₀ L0^d: in J per metre of depth in 2D (J per m² in 1D, J in 3D). An exact
+/// projection only removes energy; `projection_added_steps` counts the steps in which the
+/// discrete one added some (liquids and gases together).
+#[derive(Serialize)]
+struct EnergyBudget {
+    projection_liquid_j: f64,
+    projection_gas_j: f64,
+    collisions_j: f64,
+    speed_limit_j: f64,
+    projection_added_steps: u64,
 }
 
 /// The uniform pressure shifts that held the gas's total volume: their sum (the drift of the
@@ -758,6 +773,11 @@ struct Totals {
     first_limited: Option<f64>,
     level_shift: f64,
     largest_level_shift: f64,
+    /// Energy changes of the corrector (J/m³ per particle, summed over steps): projection of
+    /// the liquids, of the gases, the collision guard, the speed limit; and the steps in which
+    /// the projection added energy.
+    energy: [f64; 4],
+    projection_added_steps: u64,
     /// Particles retired for leaving the domain, by phase index.
     retired: [usize; cushion_kernel::settings::MAX_PHASES],
 }
@@ -779,6 +799,18 @@ impl Totals {
             self.limited += r.speed_limited as u64;
             self.limited_steps += 1;
             self.first_limited.get_or_insert(r.time);
+        }
+        let liquid = r.projection_energy - r.projection_energy_gas;
+        for (t, e) in self.energy.iter_mut().zip([
+            liquid,
+            r.projection_energy_gas,
+            r.collision_energy,
+            r.speed_limit_energy,
+        ]) {
+            *t += e;
+        }
+        if r.projection_energy > 0.0 {
+            self.projection_added_steps += 1;
         }
         self.level_shift += r.gas_level_shift;
         if r.gas_level_shift.abs() > self.largest_level_shift.abs() {
@@ -1281,6 +1313,17 @@ fn drive<const D: usize, S: LinearSolver, B: Boundary<D>>(
             steps: totals.limited_steps,
             first_at_s: totals.first_limited,
         }),
+        energy_budget: {
+            let volume = l0.powi(D as i32);
+            let [liquid, gas, collisions, limit] = totals.energy.map(|e| e * volume);
+            EnergyBudget {
+                projection_liquid_j: liquid,
+                projection_gas_j: gas,
+                collisions_j: collisions,
+                speed_limit_j: limit,
+                projection_added_steps: totals.projection_added_steps,
+            }
+        },
         gas_level_shift: sim.settings().closed_gas_volume.then_some(LevelShift {
             total_pa: totals.level_shift,
             largest_step_pa: totals.largest_level_shift,
@@ -1354,6 +1397,22 @@ fn print_summary(s: &Summary<'_>, out: &Path) {
                 .unwrap_or_default()
         );
     }
+    let e = &s.energy_budget;
+    println!(
+        "kinetic energy by the corrector: projection {:+.4e} (liquids) {:+.4e} (gases), \
+         collisions {:+.4e}, speed limit {:+.4e} {}; the projection added energy in {} of {} steps",
+        e.projection_liquid_j,
+        e.projection_gas_j,
+        e.collisions_j,
+        e.speed_limit_j,
+        match s.dimension {
+            1 => "J/m²",
+            2 => "J/m",
+            _ => "J",
+        },
+        e.projection_added_steps,
+        s.steps
+    );
     if let Some(l) = &s.gas_level_shift {
         println!(
             "closed gas volume: pressure level shifted by {:+.1} Pa in all (largest step {:+.2} Pa)",

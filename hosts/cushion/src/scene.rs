@@ -638,6 +638,10 @@ pub struct Numerics {
     /// `retire_outside`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub closed_gas_volume: Option<bool>,
+    /// A cross-phase pair's density as the mean along the segment between them (default
+    /// false; see `StepSettings::interface_fraction`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub interface_fraction: Option<bool>,
 }
 
 /// Which neighbours the density sum counts.

@@ -109,6 +109,13 @@ fn the_gas_speed_limit_slows_only_the_gas_and_is_counted() {
     println!("gas speed limit {limit} m/s: {limited}");
     assert!(count > 0 && limited["first_at_s"].is_number(), "{text}");
     assert!(text.contains("gas speed limit 0.4 m/s"), "{text}");
+    // The energy budget: slowing particles and inelastic collisions only take energy out.
+    let budget = &summary["energy_budget"];
+    println!("energy budget: {budget}");
+    let energy = |k: &str| budget[k].as_f64().expect("energy");
+    assert!(energy("speed_limit_j") < 0.0, "{budget}");
+    assert!(energy("collisions_j") <= 0.0, "{budget}");
+    assert!(text.contains("kinetic energy by the corrector"), "{text}");
     // The last frame: every air particle at most at the limit.
     let arrays = last_frame(&out, &["velocity", "phase"]);
     let (velocity, phase) = (&arrays[0], &arrays[1]);
@@ -367,4 +374,53 @@ fn the_gas_in_motion_keeps_its_spacing_and_energy_with_gas_shifting() {
         "energy {energy} against {first}"
     );
     assert!(closest > 0.5 * l0, "closest pair {} L0", closest / l0);
+}
+
+/// `numerics.interface_fraction` with every cross-phase neighbour in the stencils
+/// (`cross_phase_radius = 3.1`, as the 2P dam break has it): water under air at rest
+/// (the built-in two-layer-box, 0.15 m of water, L0 = 0.01 m) stays at rest with the bottom at
+/// its hydrostatic pressure within 0.5 %. With the paper's mean ρ̄ a pair two spacings apart
+/// across the interface reads a third of its pressure difference's share of the path, the air
+/// drifts (+715 Pa in 0.5 s) and the bottom with it (+49 %).
+#[test]
+fn the_segment_density_keeps_water_under_air_at_rest() {
+    let hydrostatic = 1000.0 * 9.81 * 0.15 + 1.204 * 9.81 * 0.15;
+    let mut bottoms = Vec::new();
+    for fraction in [false, true] {
+        let out = scratch(&format!("interface_fraction_{fraction}"));
+        let set = format!("numerics.interface_fraction={fraction}");
+        let (o, summary) = common::run_scene(
+            "two-layer-box",
+            &out,
+            &[
+                "numerics.cross_phase_radius=3.1",
+                &set,
+                "end_time=0.5",
+                "output.frame_every=0.5",
+            ],
+        );
+        let text = String::from_utf8_lossy(&o.stdout);
+        assert_eq!(summary["status"], "completed", "{text}");
+        let bottom = summary["probes_last"]["bottom"]
+            .as_f64()
+            .expect("bottom probe");
+        let speed = summary["largest_speed_m_per_s"].as_f64().expect("speed");
+        println!(
+            "interface_fraction = {fraction}: bottom {bottom:.1} Pa against {hydrostatic:.1} \
+             ({:+.2} %), largest speed {speed:.2e} m/s",
+            100.0 * (bottom / hydrostatic - 1.0)
+        );
+        bottoms.push((bottom, speed));
+    }
+    let (bottom, speed) = bottoms[1];
+    assert!(
+        (bottom / hydrostatic - 1.0).abs() < 0.005,
+        "bottom {bottom} Pa against {hydrostatic}"
+    );
+    assert!(speed < 1e-3, "water under air moved at {speed} m/s");
+    assert!(
+        bottoms[0].0 > 1.1 * hydrostatic,
+        "the mean ρ̄ kept the bottom at {} Pa",
+        bottoms[0].0
+    );
 }
