@@ -35,9 +35,6 @@ pub fn polytropic_density(rho_ref: f64, p_ref: f64, index: f64, p: f64) -> f64 {
     rho_ref * libm::pow(p / p_ref, 1.0 / index)
 }
 
-/// ρ̄_ij of Eqs. 12–13: the mean `(ρ_i + ρ_j)/2`, or for a cross-phase pair with `weighted`
-/// the spacing-weighted `(s_i ρ_i + s_j ρ_j)/(s_i + s_j)`, `s = (ρ₀/ρ)^(1/d)` (see
-/// [`StepSettings::spacing_weighted_interface`]).
 /// The distance from point `k` (fluid particle or ghost, which takes its owner's) to the
 /// interface: its nearest neighbour of another phase less half a spacing, at least 0.05 L0.
 fn interface_distance<const D: usize>(
@@ -63,6 +60,10 @@ fn interface_distance<const D: usize>(
     (d - 0.5 * l0).max(0.05 * l0)
 }
 
+/// ρ̄_ij of Eqs. 12–13: the mean `(ρ_i + ρ_j)/2`, or for a cross-phase pair with `weighted`
+/// the spacing-weighted `(s_i ρ_i + s_j ρ_j)/(s_i + s_j)`, `s = (ρ₀/ρ)^(1/d)` (see
+/// [`StepSettings::spacing_weighted_interface`]); with `fraction`, the mean along the segment
+/// (see [`StepSettings::interface_fraction`]).
 #[allow(clippy::too_many_arguments)]
 fn pair_density<const D: usize>(
     fraction: Option<(&GfdOperator<'_, D>, &Particles<'_, D>, f64)>,

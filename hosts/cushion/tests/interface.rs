@@ -36,6 +36,16 @@ fn scratch(name: &str) -> PathBuf {
     out
 }
 
+/// Run `scene` (a path or a built-in name) with `sets` into a fresh scratch folder `tag`; the
+/// run must complete. Returns the folder, the program's standard output and the summary.
+fn run_completed(scene: &str, tag: &str, sets: &[&str]) -> (PathBuf, String, serde_json::Value) {
+    let out = scratch(tag);
+    let (o, summary) = common::run_scene(scene, &out, sets);
+    let text = String::from_utf8_lossy(&o.stdout).into_owned();
+    assert_eq!(summary["status"], "completed", "{text}");
+    (out, text, summary)
+}
+
 /// The named arrays of the last ParaView frame of a run (ASCII VTK PolyData).
 fn last_frame(out: &Path, names: &[&str]) -> Vec<Vec<f64>> {
     frame(out, true, names)
@@ -214,11 +224,10 @@ fn a_one_way_drop_falls_freely_and_leaves_the_air_as_it_was() {
     let scene = reproducer("drop-in-air.toml");
     let mut rise = Vec::new();
     for one_way in [false, true] {
-        let out = scratch(&format!("interface_one_way_{one_way}"));
         let set = format!("numerics.droplet_one_way={one_way}");
-        let (o, summary) = common::run_scene(
+        let (out, _, summary) = run_completed(
             scene.to_str().expect("path"),
-            &out,
+            &format!("interface_one_way_{one_way}"),
             &[
                 "numerics.droplet_below=3",
                 &set,
@@ -226,8 +235,6 @@ fn a_one_way_drop_falls_freely_and_leaves_the_air_as_it_was() {
                 "output.frame_every=0.12",
             ],
         );
-        let text = String::from_utf8_lossy(&o.stdout);
-        assert_eq!(summary["status"], "completed", "{text}");
         let probes = std::fs::read_to_string(out.join("probes.csv")).expect("probes");
         let air_mean =
             |line: &str| -> f64 { line.split(',').nth(1).expect("column").parse().expect("Pa") };
@@ -296,15 +303,12 @@ fn a_closed_gas_volume_holds_the_level_and_moves_nothing() {
     let scene = reproducer("air-vortex.toml");
     let mut runs = Vec::new();
     for closed in [false, true] {
-        let out = scratch(&format!("interface_closed_{closed}"));
         let set = format!("numerics.closed_gas_volume={closed}");
-        let (o, summary) = common::run_scene(
+        let (out, _, summary) = run_completed(
             scene.to_str().expect("path"),
-            &out,
+            &format!("interface_closed_{closed}"),
             &[&set, "end_time=0.05", "output.frame_every=0.05"],
         );
-        let text = String::from_utf8_lossy(&o.stdout);
-        assert_eq!(summary["status"], "completed", "{text}");
         let arrays = last_frame(&out, &["pressure", "position"]);
         let mean = arrays[0].iter().sum::<f64>() / arrays[0].len() as f64;
         println!(
@@ -345,10 +349,9 @@ fn a_closed_gas_volume_holds_the_level_and_moves_nothing() {
 fn the_gas_in_motion_keeps_its_spacing_and_energy_with_gas_shifting() {
     let scene = reproducer("air-vortex.toml");
     let l0 = 0.01;
-    let out = scratch("interface_vortex_shifting");
-    let (o, summary) = common::run_scene(
+    let (out, _, _) = run_completed(
         scene.to_str().expect("path"),
-        &out,
+        "interface_vortex_shifting",
         &[
             "spacing=0.01",
             r#"effects=["viscosity","compressibility","shifting"]"#,
@@ -356,8 +359,6 @@ fn the_gas_in_motion_keeps_its_spacing_and_energy_with_gas_shifting() {
             "output.frame_every=0.3",
         ],
     );
-    let text = String::from_utf8_lossy(&o.stdout);
-    assert_eq!(summary["status"], "completed", "{text}");
     // The initial energy from the first frame's velocities (the core's solid rotation).
     let first: f64 = frame(&out, false, &["velocity"])[0]
         .chunks(3)
@@ -387,11 +388,10 @@ fn the_segment_density_keeps_water_under_air_at_rest() {
     let hydrostatic = 1000.0 * 9.81 * 0.15 + 1.204 * 9.81 * 0.15;
     let mut bottoms = Vec::new();
     for fraction in [false, true] {
-        let out = scratch(&format!("interface_fraction_{fraction}"));
         let set = format!("numerics.interface_fraction={fraction}");
-        let (o, summary) = common::run_scene(
+        let (_, _, summary) = run_completed(
             "two-layer-box",
-            &out,
+            &format!("interface_fraction_{fraction}"),
             &[
                 "numerics.cross_phase_radius=3.1",
                 &set,
@@ -399,8 +399,6 @@ fn the_segment_density_keeps_water_under_air_at_rest() {
                 "output.frame_every=0.5",
             ],
         );
-        let text = String::from_utf8_lossy(&o.stdout);
-        assert_eq!(summary["status"], "completed", "{text}");
         let bottom = summary["probes_last"]["bottom"]
             .as_f64()
             .expect("bottom probe");
