@@ -5,7 +5,7 @@ use cushion_kernel::gfd::GfdOperator;
 use cushion_kernel::particles::Particles;
 
 use crate::build::vector;
-use crate::scene::{PocketQuantity, Probe, Scene};
+use crate::scene::{Effect, EnergyQuantity, PocketQuantity, Probe, Scene};
 
 /// A probe resolved against the scene (phase names to indices, defaults filled in).
 #[derive(Clone, Debug)]
@@ -39,6 +39,15 @@ pub enum Resolved<const D: usize> {
     Mean {
         /// Phase index.
         phase: u8,
+    },
+    /// Kinetic (and potential) energy of a phase.
+    Energy {
+        /// Phase index.
+        phase: u8,
+        /// Gravity (m/s²) for the potential energy; `None` for the kinetic energy alone.
+        gravity: Option<Vector<D>>,
+        /// ρ₀ L0^d over ρ₀: the particle volume L0^d.
+        volume: f64,
     },
     /// Largest x of a phase plus L0/2.
     Front {
@@ -88,6 +97,21 @@ pub fn resolve<const D: usize>(scene: &Scene) -> Vec<Resolved<D>> {
                     .map_or((101_325.0, 1.4), |g| (g.reference_pressure, g.index)),
             },
             Probe::MeanPressure { phase: ph, .. } => Resolved::Mean { phase: phase(ph) },
+            Probe::Energy {
+                phase: ph,
+                quantity,
+                ..
+            } => Resolved::Energy {
+                phase: phase(ph),
+                gravity: (*quantity == EnergyQuantity::Mechanical).then(|| {
+                    if scene.effects.contains(&Effect::Gravity) {
+                        vector::<D>(&scene.gravity_vector())
+                    } else {
+                        Vector::<D>::zeros()
+                    }
+                }),
+                volume: scene.spacing.powi(D as i32),
+            },
             Probe::Front { phase: ph, .. } => Resolved::Front { phase: phase(ph) },
             Probe::SurfaceElevation { phase: ph, x, .. } => Resolved::Elevation {
                 phase: phase(ph),
@@ -97,7 +121,7 @@ pub fn resolve<const D: usize>(scene: &Scene) -> Vec<Resolved<D>> {
         .collect()
 }
 
-/// The probe's value now (SI: Pa or m).
+/// The probe's value now (SI: Pa, m or J).
 pub fn read<const D: usize>(
     probe: &Resolved<D>,
     parts: &Particles<'_, D>,
@@ -163,6 +187,21 @@ pub fn read<const D: usize>(
                 }
             }
             p_atm + if n > 0 { sum / n as f64 } else { 0.0 }
+        }
+        Resolved::Energy {
+            phase,
+            gravity,
+            volume,
+        } => {
+            let (v, rho0) = (parts.velocity(), parts.rest_density());
+            (0..x.len())
+                .filter(|&i| ph[i].0 == *phase)
+                .map(|i| {
+                    let m = rho0[i] * volume;
+                    let potential = gravity.map_or(0.0, |g| -m * g.dot(&x[i]));
+                    0.5 * m * v[i].norm_squared() + potential
+                })
+                .sum()
         }
         Resolved::Front { phase } => x
             .iter()

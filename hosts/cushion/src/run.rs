@@ -1213,6 +1213,9 @@ fn drive<const D: usize, S: LinearSolver, B: Boundary<D>>(
     for (unit, file, label) in [
         ("Pa", "probes_pressure.png", "gauge pressure (Pa)"),
         ("m", "probes_position.png", "position (m)"),
+        ("J/m²", "probes_energy.png", "energy (J/m²)"),
+        ("J/m", "probes_energy.png", "energy (J per m of depth)"),
+        ("J", "probes_energy.png", "energy (J)"),
     ] {
         let series: Vec<plot::Series<'_>> = table
             .names

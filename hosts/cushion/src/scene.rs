@@ -385,6 +385,18 @@ pub enum Probe {
         /// Phase name.
         phase: String,
     },
+    /// Energy of the particles of `phase` (J per metre of depth in 2D, J/m² in 1D, J in 3D),
+    /// each particle's mass taken as ρ₀ L0^d: `kinetic`, Σ m|v|²/2, or `mechanical`, that plus
+    /// the potential energy of gravity, −Σ m g·r (zero at the origin; none without the
+    /// `gravity` effect). In the walls' frame: a frame acceleration's work is not counted.
+    Energy {
+        /// Column name.
+        name: String,
+        /// Phase name.
+        phase: String,
+        /// What is read.
+        quantity: EnergyQuantity,
+    },
     /// The front of `phase` along x (m): the largest x of its particles plus L0/2.
     Front {
         /// Column name.
@@ -402,6 +414,16 @@ pub enum Probe {
         /// Where (m).
         x: f64,
     },
+}
+
+/// What an [`Probe::Energy`] probe reads.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum EnergyQuantity {
+    /// Σ m|v|²/2.
+    Kinetic,
+    /// Kinetic plus gravity's potential, −Σ m g·r.
+    Mechanical,
 }
 
 /// What an [`Probe::EntrappedAir`] probe reads.
@@ -422,6 +444,7 @@ impl Probe {
             | Probe::PocketPressure { name, .. }
             | Probe::EntrappedAir { name, .. }
             | Probe::MeanPressure { name, .. }
+            | Probe::Energy { name, .. }
             | Probe::Front { name, .. }
             | Probe::SurfaceElevation { name, .. } => name,
         }
@@ -434,6 +457,7 @@ impl Probe {
             Probe::PocketPressure { phase, .. }
             | Probe::EntrappedAir { phase, .. }
             | Probe::MeanPressure { phase, .. }
+            | Probe::Energy { phase, .. }
             | Probe::Front { phase, .. }
             | Probe::SurfaceElevation { phase, .. } => Some(phase),
         }
@@ -460,6 +484,11 @@ impl Probe {
                 }
             }
             Probe::Front { .. } | Probe::SurfaceElevation { .. } => "m",
+            Probe::Energy { .. } => match dimension {
+                1 => "J/m²",
+                2 => "J/m",
+                _ => "J",
+            },
         }
     }
 }
@@ -1339,9 +1368,9 @@ impl Scene {
                         );
                     }
                 }
-                Probe::MeanPressure { phase: ph, .. } | Probe::Front { phase: ph, .. } => {
-                    phase(e, f("phase"), ph)
-                }
+                Probe::MeanPressure { phase: ph, .. }
+                | Probe::Energy { phase: ph, .. }
+                | Probe::Front { phase: ph, .. } => phase(e, f("phase"), ph),
                 Probe::EntrappedAir { phase: ph, .. } => {
                     phase(e, f("phase"), ph);
                     if let Some(k) = self.phase_index(ph)

@@ -353,7 +353,7 @@ fn ctrl_c_stops_cleanly_and_keeps_outputs() {
     assert_eq!(s["status"], "interrupted");
     let steps = s["steps"].as_u64().expect("steps");
     assert!(steps > 0 && s["simulated_time_s"].as_f64().expect("t") < 2.5);
-    check_probes(&dir, &["P1 (Pa)", "front (m)"], steps);
+    check_probes(&dir, &["P1 (Pa)", "front (m)", "water energy (J/m)"], steps);
     check_frames(&dir, 1800);
 }
 

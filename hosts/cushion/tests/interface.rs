@@ -422,3 +422,50 @@ fn the_segment_density_keeps_water_under_air_at_rest() {
         bottoms[0].0
     );
 }
+
+/// The `energy` probe (built into the dam-break scenes): at the start it is the column's
+/// potential energy, ρ g W H²/2 = 2 118.96 J/m for the 1.2 × 0.6 m column (the lattice's midpoint
+/// sum is exact for a linear integrand); its value at 0.3 s is the kinetic plus potential
+/// energy of the last frame's particles; and the collapse has gained less than 10 % of the
+/// start (the discrete projection adds 38.5 J/m, 1.8 %, by 0.3 s at L0 = 0.04).
+#[test]
+fn the_energy_probe_reads_the_columns_potential_and_kinetic_energy() {
+    let l0 = 0.04;
+    let (out, _, _) = run_completed(
+        "dam-break-1p",
+        "interface_energy",
+        &["spacing=0.04", "end_time=0.3", "output.frame_every=0.3"],
+    );
+    let probes = std::fs::read_to_string(out.join("probes.csv")).expect("probes");
+    let header: Vec<&str> = probes.lines().next().expect("header").split(',').collect();
+    let k = header
+        .iter()
+        .position(|h| *h == "water energy (J/m)")
+        .expect("the energy column");
+    let value = |line: &str| -> f64 {
+        line.split(',')
+            .nth(k)
+            .expect("column")
+            .parse()
+            .expect("J/m")
+    };
+    let first = value(probes.lines().nth(1).expect("first row"));
+    let last = value(probes.lines().last().expect("last row"));
+    let start = 1000.0 * 9.81 * 1.2 * 0.6 * 0.6 / 2.0;
+    let arrays = last_frame(&out, &["velocity", "position"]);
+    let (v, x) = (&arrays[0], &arrays[1]);
+    let m = 1000.0 * l0 * l0;
+    let frame: f64 = (0..v.len() / 3)
+        .map(|i| 0.5 * m * (v[3 * i].powi(2) + v[3 * i + 1].powi(2)) + m * 9.81 * x[3 * i + 1])
+        .sum();
+    println!(
+        "water energy: {first:.2} J/m after the first step (column {start:.2}), {last:.2} J/m at \
+         0.3 s (from the last frame {frame:.2})"
+    );
+    assert!(
+        (first / start - 1.0).abs() < 1e-3,
+        "{first} against {start}"
+    );
+    assert!((last / frame - 1.0).abs() < 1e-9, "{last} against {frame}");
+    assert!(last < first + 0.1 * start, "{last} against {first}");
+}
