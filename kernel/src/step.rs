@@ -1793,24 +1793,27 @@ impl<'a, const D: usize, S: LinearSolver> Simulation<'a, D, S> {
                 .map(|(v, rho0)| 0.5 * rho0 * v.norm_squared())
                 .sum()
         };
-        let before = kinetic(&self.particles);
         self.ballistic = ballistic;
+        // The guard's and the limit's energy changes, summed only when they are on.
         let collisions = if self.effects().contains(Effects::COLLISION) {
-            self.collide()
+            let before = kinetic(&self.particles);
+            let pairs = self.collide();
+            self.energy_changes[1] = kinetic(&self.particles) - before;
+            pairs
         } else {
+            self.energy_changes[1] = 0.0;
             0
         };
-        let collided = kinetic(&self.particles);
-        self.energy_changes[1] = collided - before;
-        self.speed_limited = match self.settings.gas_speed_limit {
-            Some(limit) => self.limit_gas_speed(limit),
-            None => 0,
-        };
-        self.energy_changes[2] = if self.speed_limited > 0 {
-            kinetic(&self.particles) - collided
+        self.energy_changes[2] = 0.0;
+        if let Some(limit) = self.settings.gas_speed_limit {
+            let before = kinetic(&self.particles);
+            self.speed_limited = self.limit_gas_speed(limit);
+            if self.speed_limited > 0 {
+                self.energy_changes[2] = kinetic(&self.particles) - before;
+            }
         } else {
-            0.0
-        };
+            self.speed_limited = 0;
+        }
         let f = self.particles.fields_mut();
         for i in 0..n {
             f.position[i] = self.work.old_position[i] + f.velocity[i] * dt;
