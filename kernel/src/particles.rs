@@ -367,6 +367,16 @@ impl<'a, const D: usize> Particles<'a, D> {
         self.g.owner[k] as usize
     }
 
+    /// The fluid particle point `k` stands for: itself, or for a ghost (`k` past the fluid
+    /// particles) its owner.
+    pub fn owner(&self, k: usize) -> usize {
+        if k < self.len {
+            k
+        } else {
+            self.ghost_owner(k - self.len)
+        }
+    }
+
     /// The velocity ghost `k` takes when its owner moves at `v_owner` (frame velocity zero).
     pub fn ghost_velocity_for(&self, k: usize, v_owner: &Vector<D>) -> Vector<D> {
         self.g.velocity_map[k] * v_owner + self.g.velocity_offset[k]

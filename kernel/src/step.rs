@@ -35,26 +35,20 @@ pub fn polytropic_density(rho_ref: f64, p_ref: f64, index: f64, p: f64) -> f64 {
     rho_ref * libm::pow(p / p_ref, 1.0 / index)
 }
 
-/// The distance from point `k` (fluid particle or ghost, which takes its owner's) to the
-/// interface: its nearest neighbour of another phase less half a spacing, at least 0.05 L0.
+/// The distance from fluid particle `i` to the interface: its nearest neighbour of another
+/// phase less half a spacing, at least 0.05 L0 (for [`StepSettings::interface_fraction`]).
 fn interface_distance<const D: usize>(
     gfd: &GfdOperator<'_, D>,
     particles: &Particles<'_, D>,
     l0: f64,
-    k: usize,
+    i: usize,
 ) -> f64 {
-    let n = particles.len();
-    let o = if k < n {
-        k
-    } else {
-        particles.ghost_owner(k - n)
-    };
     let (p, ph) = (particles.position_all(), particles.phase_all());
     let mut d = f64::INFINITY;
-    for &j in gfd.neighbours(o) {
+    for &j in gfd.neighbours(i) {
         let j = j as usize;
-        if ph[j] != ph[o] {
-            d = d.min((p[j] - p[o]).norm());
+        if ph[j] != ph[i] {
+            d = d.min((p[j] - p[i]).norm());
         }
     }
     (d - 0.5 * l0).max(0.05 * l0)
@@ -62,11 +56,12 @@ fn interface_distance<const D: usize>(
 
 /// ρ̄_ij of Eqs. 12–13: the mean `(ρ_i + ρ_j)/2`, or for a cross-phase pair with `weighted`
 /// the spacing-weighted `(s_i ρ_i + s_j ρ_j)/(s_i + s_j)`, `s = (ρ₀/ρ)^(1/d)` (see
-/// [`StepSettings::spacing_weighted_interface`]); with `fraction`, the mean along the segment
-/// (see [`StepSettings::interface_fraction`]).
+/// [`StepSettings::spacing_weighted_interface`]); with `fraction` (the fluid particles'
+/// distances to the interface, and the particles for the ghosts' owners), the mean along the
+/// segment (see [`StepSettings::interface_fraction`]).
 #[allow(clippy::too_many_arguments)]
 fn pair_density<const D: usize>(
-    fraction: Option<(&GfdOperator<'_, D>, &Particles<'_, D>, f64)>,
+    fraction: Option<(&[f64], &Particles<'_, D>)>,
     weighted: bool,
     rho: &[f64],
     rho0: &[f64],
@@ -78,13 +73,10 @@ fn pair_density<const D: usize>(
     if phase[i] == phase[j] {
         return 0.5 * (ri + rj);
     }
-    if let Some((gfd, particles, l0)) = fraction {
+    if let Some((distance, particles)) = fraction {
         // The share of the segment i–j on i's side of the interface, from each end's distance
-        // to it (half a spacing short of its nearest particle of another phase).
-        let (hi, hj) = (
-            interface_distance(gfd, particles, l0, i),
-            interface_distance(gfd, particles, l0, j),
-        );
+        // to it (a ghost's is its owner's).
+        let (hi, hj) = (distance[particles.owner(i)], distance[particles.owner(j)]);
         let theta = hi / (hi + hj);
         return theta * ri + (1.0 - theta) * rj;
     }
@@ -133,13 +125,7 @@ impl<const D: usize> crate::gfd::Selection for PhaseSelection<'_, '_, D> {
 
 /// Whether fluid particle or ghost `j` is (an image of) a droplet (flag set by the stencils).
 fn is_droplet_of<const D: usize>(particles: &Particles<'_, D>, j: usize) -> bool {
-    let n = particles.len();
-    let o = if j < n {
-        j
-    } else {
-        particles.ghost_owner(j - n)
-    };
-    particles.flags()[o].contains(ParticleFlags::DROPLET)
+    particles.flags()[particles.owner(j)].contains(ParticleFlags::DROPLET)
 }
 
 /// Whether a phase is compressible (a gas).
@@ -405,6 +391,9 @@ pub struct WorkBuffers<'a, const D: usize> {
     /// The predicted positions r* the last stencils were built at (for checkpoints: the next
     /// step's predictor reads those stencils).
     pub predicted: Slots<'a, Vector<D>>,
+    /// Each fluid particle's distance to the interface at the last stencils (with
+    /// [`StepSettings::interface_fraction`]), read by every cross-phase pair it is in.
+    pub interface_distance: Slots<'a, f64>,
 }
 
 #[cfg(feature = "std")]
@@ -420,6 +409,7 @@ impl<const D: usize> WorkBuffers<'static, D> {
             shift: Slots::boxed(2 * fluid, Vector::<D>::zeros()),
             old_gradient: Slots::boxed(fluid, Vector::<D>::zeros()),
             predicted: Slots::boxed(fluid, Vector::<D>::zeros()),
+            interface_distance: Slots::boxed(fluid, 0.0),
         }
     }
 }
@@ -475,6 +465,11 @@ impl<'a, const D: usize, S: LinearSolver> Simulation<'a, D, S> {
             ("work.shift", work.shift.len(), 2 * fluid_capacity),
             ("work.old_gradient", work.old_gradient.len(), fluid_capacity),
             ("work.predicted", work.predicted.len(), fluid_capacity),
+            (
+                "work.interface_distance",
+                work.interface_distance.len(),
+                fluid_capacity,
+            ),
             ("work.density", work.density.len(), particles.capacity()),
         ] {
             if len != needed {
@@ -854,7 +849,7 @@ impl<'a, const D: usize, S: LinearSolver> Simulation<'a, D, S> {
             n0 = n0.max(ni);
         }
         self.reference_number_density = n0;
-        self.gas_volume = self.gas_volume_at(0.0);
+        self.gas_volume = self.gas_volume_and_slope(0.0).0;
         self.initialised = true;
         Ok(())
     }
@@ -886,7 +881,15 @@ impl<'a, const D: usize, S: LinearSolver> Simulation<'a, D, S> {
             settings: &self.settings,
             particles: &self.particles,
         };
-        self.gfd.fit_with(points, self.particles.len(), select)
+        let report = self.gfd.fit_with(points, self.particles.len(), select)?;
+        if self.settings.interface_fraction {
+            let l0 = self.settings.spacing;
+            for i in 0..self.particles.len() {
+                self.work.interface_distance[i] =
+                    interface_distance(&self.gfd, &self.particles, l0, i);
+            }
+        }
+        Ok(report)
     }
 
     fn gravity<B: Boundary<D>>(&self, boundary: &mut B, ctx: &BeginContext) -> Vector<D> {
@@ -1246,10 +1249,10 @@ impl<'a, const D: usize, S: LinearSolver> Simulation<'a, D, S> {
                 self.particles.rest_density_all(),
                 self.particles.phase_all(),
             );
-            let fraction =
-                self.settings
-                    .interface_fraction
-                    .then_some((gfd, particles, self.settings.spacing));
+            let fraction = self
+                .settings
+                .interface_fraction
+                .then_some((&self.work.interface_distance[..n], particles));
             let pair_density = |i: usize, j: usize| {
                 pair_density::<D>(fraction, weighted, rho, rho0_all, phase_all, i, j)
             };
@@ -1403,11 +1406,7 @@ impl<'a, const D: usize, S: LinearSolver> Simulation<'a, D, S> {
             let (mut sum, mut wsum) = (w0 * ei, w0);
             for &j in self.gfd.neighbours(i) {
                 let j = j as usize;
-                let o = if j < n {
-                    j
-                } else {
-                    self.particles.ghost_owner(j - n)
-                };
+                let o = self.particles.owner(j);
                 let eo = self.work.solution[o];
                 if phase[o] != phase[i] || eo.is_nan() {
                     continue;
@@ -1446,9 +1445,8 @@ impl<'a, const D: usize, S: LinearSolver> Simulation<'a, D, S> {
     fn pair_density(&self, i: usize, j: usize) -> f64 {
         pair_density::<D>(
             self.settings.interface_fraction.then_some((
-                &self.gfd,
+                &self.work.interface_distance[..self.particles.len()],
                 &self.particles,
-                self.settings.spacing,
             )),
             self.settings.spacing_weighted_interface,
             &self.work.density,
@@ -1709,11 +1707,6 @@ impl<'a, const D: usize, S: LinearSolver> Simulation<'a, D, S> {
             slope -= v / (index * p_abs);
         }
         (volume, slope)
-    }
-
-    /// [`Self::gas_volume_and_slope`]'s volume.
-    fn gas_volume_at(&self, shift: f64) -> f64 {
-        self.gas_volume_and_slope(shift).0
     }
 
     /// See [`StepSettings::closed_gas_volume`]: the uniform shift that gives the gas its

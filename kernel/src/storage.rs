@@ -69,6 +69,7 @@ pub struct Storage<
     rhs: [f64; N],
     solution: [f64; N],
     column_slot: [u32; N],
+    interface_distance: [f64; N],
 }
 
 impl<const D: usize, const N: usize, const P: usize, const K: usize, const E: usize, const C: usize>
@@ -122,6 +123,7 @@ impl<const D: usize, const N: usize, const P: usize, const K: usize, const E: us
             rhs: [0.0; N],
             solution: [0.0; N],
             column_slot: [u32::MAX; N],
+            interface_distance: [0.0; N],
         }
     }
 
@@ -204,6 +206,7 @@ impl<const D: usize, const N: usize, const P: usize, const K: usize, const E: us
                 rhs: Slots::Borrowed(&mut self.rhs),
                 solution: Slots::Borrowed(&mut self.solution),
                 column_slot: Slots::Borrowed(&mut self.column_slot),
+                interface_distance: Slots::Borrowed(&mut self.interface_distance),
             },
             solver,
         )

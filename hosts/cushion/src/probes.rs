@@ -46,7 +46,7 @@ pub enum Resolved<const D: usize> {
         phase: u8,
         /// Gravity (m/s²) for the potential energy; `None` for the kinetic energy alone.
         gravity: Option<Vector<D>>,
-        /// ρ₀ L0^d over ρ₀: the particle volume L0^d.
+        /// The particle volume L0^d (a particle's mass is ρ₀ times it).
         volume: f64,
     },
     /// Largest x of a phase plus L0/2.

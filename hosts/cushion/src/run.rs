@@ -1408,11 +1408,7 @@ fn print_summary(s: &Summary<'_>, out: &Path) {
         e.projection_gas_j,
         e.collisions_j,
         e.speed_limit_j,
-        match s.dimension {
-            1 => "J/m²",
-            2 => "J/m",
-            _ => "J",
-        },
+        crate::scene::energy_unit(s.dimension),
         e.projection_added_steps,
         s.steps
     );

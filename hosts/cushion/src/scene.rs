@@ -484,12 +484,18 @@ impl Probe {
                 }
             }
             Probe::Front { .. } | Probe::SurfaceElevation { .. } => "m",
-            Probe::Energy { .. } => match dimension {
-                1 => "J/m²",
-                2 => "J/m",
-                _ => "J",
-            },
+            Probe::Energy { .. } => energy_unit(dimension),
         }
+    }
+}
+
+/// The unit of an energy in a scene of `dimension`: J per m² of cross-section in 1D, per metre
+/// of depth in 2D, J in 3D.
+pub fn energy_unit(dimension: u8) -> &'static str {
+    match dimension {
+        1 => "J/m²",
+        2 => "J/m",
+        _ => "J",
     }
 }
 
