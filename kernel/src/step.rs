@@ -93,6 +93,22 @@ fn pair_density<const D: usize>(
     (si * ri + sj * rj) / (si + sj)
 }
 
+/// `Σ ρ₀ (|v|²/2 − g·r)` over the particles (J/m³ per particle, as the energies of
+/// [`StepReport`]).
+fn mechanical_energy<const D: usize>(
+    position: &[Vector<D>],
+    velocity: &[Vector<D>],
+    rest_density: &[f64],
+    gravity: Vector<D>,
+) -> f64 {
+    position
+        .iter()
+        .zip(velocity)
+        .zip(rest_density)
+        .map(|((r, v), rho0)| rho0 * (0.5 * v.norm_squared() - gravity.dot(r)))
+        .sum()
+}
+
 /// The GFD neighbour selection of a step: cross-phase neighbours within `reach` only (method
 /// notes §2), and gas rows with their own orthant tolerance.
 /// With [`StepSettings::droplet_one_way`], a gas row leaves droplets and their images out.
@@ -244,6 +260,15 @@ pub struct StepReport {
     pub collision_energy: f64,
     /// Kinetic energy the gas speed limit took out (same units, ≤ 0).
     pub speed_limit_energy: f64,
+    /// Potential energy particle shifting gave the particles, `−Σ ρ₀ g·δr` with `g` the step's
+    /// gravity and body force (same units; 0 without the `shifting` effect). Shifting moves
+    /// particles, not the fluid: anything but ≈ 0 over a run is energy it made or destroyed.
+    pub shifting_energy: f64,
+    /// Mechanical energy (kinetic plus the potential energy of `g`, as for
+    /// [`StepReport::shifting_energy`]) the plugins' `constrain` changed (same units; 0
+    /// without a plugin that constrains). A wall guard that lifts a particle it finds too close
+    /// to the floor adds potential energy.
+    pub constraint_energy: f64,
     /// The uniform pressure shift (Pa) of [`StepSettings::closed_gas_volume`] this step.
     pub gas_level_shift: f64,
     /// Largest relative gap, over gas particles, between the density from the kernel sum
@@ -437,7 +462,9 @@ pub struct Simulation<'a, const D: usize, S> {
     projection_work: f64,
     /// The gas's projection work, the collision guard's and the speed limit's energy changes
     /// of the last corrector (see [`StepReport`]).
-    energy_changes: [f64; 3],
+    /// The energy the collision guard, the speed limit and shifting changed this step (see
+    /// [`StepReport`]), and the gas's share of the projection's.
+    energy_changes: [f64; 4],
     /// 2d/(λ n₀) of the MPS Laplacian on the lattice.
     mps_laplacian: f64,
     /// The w₂ lattice table for the calibrated gas density, when it is on.
@@ -519,7 +546,7 @@ impl<'a, const D: usize, S: LinearSolver> Simulation<'a, D, S> {
             speed_limited: 0,
             droplets: 0,
             projection_work: 0.0,
-            energy_changes: [0.0; 3],
+            energy_changes: [0.0; 4],
             mps_laplacian: 0.0,
             gas_lattice: (settings_gas_estimate == DensityEstimate::Calibrated).then(|| {
                 crate::density::LatticeDensity::new::<D>(DensityKernel::W2, spacing, support)
@@ -1006,7 +1033,7 @@ impl<'a, const D: usize, S: LinearSolver> Simulation<'a, D, S> {
         lap(Stage::Solve, clock, &mut report);
 
         // 8. Corrector, Eqs. 9–10.
-        report.collisions = self.corrector(dt);
+        report.collisions = self.corrector(dt, gravity);
         report.ballistic = self.ballistic;
         report.replaced_rows = self.replaced_rows;
         report.speed_limited = self.speed_limited;
@@ -1015,6 +1042,7 @@ impl<'a, const D: usize, S: LinearSolver> Simulation<'a, D, S> {
         report.projection_energy_gas = self.energy_changes[0];
         report.collision_energy = self.energy_changes[1];
         report.speed_limit_energy = self.energy_changes[2];
+        report.shifting_energy = self.energy_changes[3];
         report.gas_level_shift = self.gas_level_shift;
         lap(Stage::Corrector, clock, &mut report);
 
@@ -1029,7 +1057,10 @@ impl<'a, const D: usize, S: LinearSolver> Simulation<'a, D, S> {
                 positions: &mut f.position[..n],
                 velocities: &mut f.velocity[..n],
             };
+            let before = mechanical_energy(c.positions, c.velocities, f.rest_density, gravity);
             report.constrained = boundary.constrain(&mut c)?;
+            report.constraint_energy =
+                mechanical_energy(c.positions, c.velocities, f.rest_density, gravity) - before;
         }
         report.max_speed = self.check()?;
         self.time += dt;
@@ -1736,7 +1767,7 @@ impl<'a, const D: usize, S: LinearSolver> Simulation<'a, D, S> {
 
     /// Eqs. 9–10: `v = v* − Δt (∇p/ρ)` (Eq. 12), then the collision guard if it is on, then
     /// `r = r_old + Δt v`. Returns the number of colliding pairs.
-    fn corrector(&mut self, dt: f64) -> usize {
+    fn corrector(&mut self, dt: f64, gravity: Vector<D>) -> usize {
         let n = self.particles.len();
         let rho = &self.work.density;
         let few = self.settings.ballistic_below;
@@ -1811,8 +1842,9 @@ impl<'a, const D: usize, S: LinearSolver> Simulation<'a, D, S> {
         for i in 0..n {
             f.position[i] = self.work.old_position[i] + f.velocity[i] * dt;
         }
+        self.energy_changes[3] = 0.0;
         if self.effects().contains(Effects::SHIFTING) {
-            self.shift(dt);
+            self.shift(dt, gravity);
         }
         collisions
     }
@@ -1844,7 +1876,7 @@ impl<'a, const D: usize, S: LinearSolver> Simulation<'a, D, S> {
     /// Pass 1 puts ∇C of every particle in the first half of `work.shift`; pass 2 turns it into
     /// the shift, in the second half; pass 3 applies it. `old_position` keeps `r^k` for the
     /// plugins' `constrain`.
-    fn shift(&mut self, dt: f64) {
+    fn shift(&mut self, dt: f64, gravity: Vector<D>) {
         let n = self.particles.len();
         let l0 = self.settings.spacing;
         let h = 0.5 * self.settings.gfd.support;
@@ -1935,9 +1967,13 @@ impl<'a, const D: usize, S: LinearSolver> Simulation<'a, D, S> {
             self.work.shift[n_cap + i] = d;
         }
         let f = self.particles.fields_mut();
+        let mut potential = 0.0;
         for i in 0..n {
-            f.position[i] += self.work.shift[n_cap + i];
+            let d = self.work.shift[n_cap + i];
+            potential -= f.rest_density[i] * gravity.dot(&d);
+            f.position[i] += d;
         }
+        self.energy_changes[3] = potential;
     }
 
     /// The collision guard of [`Collision`](crate::settings::Collision) on the fluid pairs of the

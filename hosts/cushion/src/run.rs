@@ -616,16 +616,19 @@ struct SpeedLimited {
     first_at_s: Option<f64>,
 }
 
-/// Kinetic energy changed by the corrector's stages, summed over the run, with each particle's
-/// mass taken as ρ₀ L0^d: in J per metre of depth in 2D (J per m² in 1D, J in 3D). An exact
-/// projection only removes energy; `projection_added_steps` counts the steps in which the
-/// discrete one added some (liquids and gases together).
+/// Kinetic energy changed by the corrector's stages, and the mechanical energy changed by
+/// shifting (potential energy) and by the plugins' constraints (a wall guard), summed over the
+/// run, with each particle's mass taken as ρ₀ L0^d: in J per metre of depth in 2D (J per m² in
+/// 1D, J in 3D). An exact projection only removes energy; `projection_added_steps` counts the
+/// steps in which the discrete one added some (liquids and gases together).
 #[derive(Serialize)]
 struct EnergyBudget {
     projection_liquid_j: f64,
     projection_gas_j: f64,
     collisions_j: f64,
     speed_limit_j: f64,
+    shifting_j: f64,
+    constraints_j: f64,
     projection_added_steps: u64,
 }
 
@@ -773,10 +776,10 @@ struct Totals {
     first_limited: Option<f64>,
     level_shift: f64,
     largest_level_shift: f64,
-    /// Energy changes of the corrector (J/m³ per particle, summed over steps): projection of
-    /// the liquids, of the gases, the collision guard, the speed limit; and the steps in which
-    /// the projection added energy.
-    energy: [f64; 4],
+    /// Energy changes (J/m³ per particle, summed over steps): projection of the liquids, of the
+    /// gases, the collision guard, the speed limit, shifting, the constraints; and the steps in
+    /// which the projection added energy.
+    energy: [f64; 6],
     projection_added_steps: u64,
     /// Particles retired for leaving the domain, by phase index.
     retired: [usize; cushion_kernel::settings::MAX_PHASES],
@@ -806,6 +809,8 @@ impl Totals {
             r.projection_energy_gas,
             r.collision_energy,
             r.speed_limit_energy,
+            r.shifting_energy,
+            r.constraint_energy,
         ]) {
             *t += e;
         }
@@ -1318,12 +1323,15 @@ fn drive<const D: usize, S: LinearSolver, B: Boundary<D>>(
         }),
         energy_budget: {
             let volume = l0.powi(D as i32);
-            let [liquid, gas, collisions, limit] = totals.energy.map(|e| e * volume);
+            let [liquid, gas, collisions, limit, shifting, constraints] =
+                totals.energy.map(|e| e * volume);
             EnergyBudget {
                 projection_liquid_j: liquid,
                 projection_gas_j: gas,
                 collisions_j: collisions,
                 speed_limit_j: limit,
+                shifting_j: shifting,
+                constraints_j: constraints,
                 projection_added_steps: totals.projection_added_steps,
             }
         },
@@ -1402,12 +1410,15 @@ fn print_summary(s: &Summary<'_>, out: &Path) {
     }
     let e = &s.energy_budget;
     println!(
-        "kinetic energy by the corrector: projection {:+.4e} (liquids) {:+.4e} (gases), \
-         collisions {:+.4e}, speed limit {:+.4e} {}; the projection added energy in {} of {} steps",
+        "energy budget: kinetic energy by the projection {:+.4e} (liquids) {:+.4e} (gases), \
+         collisions {:+.4e}, speed limit {:+.4e}; potential energy by shifting {:+.4e}; \
+         mechanical energy by constraints {:+.4e} {}; the projection added energy in {} of {} steps",
         e.projection_liquid_j,
         e.projection_gas_j,
         e.collisions_j,
         e.speed_limit_j,
+        e.shifting_j,
+        e.constraints_j,
         crate::scene::energy_unit(s.dimension),
         e.projection_added_steps,
         s.steps

@@ -125,7 +125,10 @@ fn the_gas_speed_limit_slows_only_the_gas_and_is_counted() {
     let energy = |k: &str| budget[k].as_f64().expect("energy");
     assert!(energy("speed_limit_j") < 0.0, "{budget}");
     assert!(energy("collisions_j") <= 0.0, "{budget}");
-    assert!(text.contains("kinetic energy by the corrector"), "{text}");
+    assert!(
+        text.contains("energy budget: kinetic energy by the projection"),
+        "{text}"
+    );
     // The last frame: every air particle at most at the limit.
     let arrays = last_frame(&out, &["velocity", "phase"]);
     let (velocity, phase) = (&arrays[0], &arrays[1]);
@@ -468,4 +471,36 @@ fn the_energy_probe_reads_the_columns_potential_and_kinetic_energy() {
     );
     assert!((last / frame - 1.0).abs() < 1e-9, "{last} against {frame}");
     assert!(last < first + 0.1 * start, "{last} against {first}");
+}
+
+/// The energy budget's shifting and constraint terms (`shifting_j`, `constraints_j`): in the 1P
+/// dam break at L0 = 0.04 to 0.3 s shifting pushes the floor row toward the floor (potential
+/// energy out) and the wall guard, at 0.5 L0 where that row sits, lifts it back (potential
+/// energy in); with the guard at 0.3 L0, below the row, the guard has next to nothing to do;
+/// without the `shifting` effect shifting changes nothing (exactly 0).
+#[test]
+fn the_energy_budget_counts_what_shifting_and_the_wall_guard_move() {
+    let budget = |tag: &str, extra: &[&str]| {
+        let mut sets = vec!["spacing=0.04", "end_time=0.3", "output.frame_every=0"];
+        sets.extend(extra);
+        let (_, text, summary) = run_completed("dam-break-1p", tag, &sets);
+        assert!(text.contains("potential energy by shifting"), "{text}");
+        let b = &summary["energy_budget"];
+        println!("{tag}: {b}");
+        let e = |k: &str| b[k].as_f64().expect("energy");
+        (e("shifting_j"), e("constraints_j"))
+    };
+    let (shifting, guard) = budget("interface_budget", &[]);
+    assert!(shifting < -10.0, "shifting {shifting} J/m");
+    assert!(guard > 10.0, "guard {guard} J/m");
+    let (_, low_guard) = budget("interface_budget_low", &["walls.guard=0.3"]);
+    assert!(
+        low_guard.abs() < 0.1 * guard,
+        "guard at 0.3 L0: {low_guard} J/m"
+    );
+    let (unshifted, _) = budget(
+        "interface_budget_off",
+        &[r#"effects=["gravity","viscosity","free-surface","collision","no-tension"]"#],
+    );
+    assert_eq!(unshifted, 0.0);
 }
