@@ -2,6 +2,7 @@
 
 use core::f64::consts::TAU;
 
+use cushion_kernel::Aabb;
 use cushion_kernel::particles::{ParticleFlags, PhaseId};
 
 use crate::{Boundary, Capabilities, PluginError, SurfaceContext};
@@ -9,16 +10,29 @@ use crate::{Boundary, Capabilities, PluginError, SurfaceContext};
 /// Most covered arcs one particle can collect (two per neighbour when an arc wraps).
 const MAX_ARCS: usize = 256;
 
+/// Most regions an [`ArcFreeSurface`] can be restricted to.
+pub const MAX_SURFACE_REGIONS: usize = 8;
+
 /// Flags a particle as on the free surface when the circle of radius `R` around it is not
 /// wholly covered by the discs of radius `R` around its neighbours (all phases and ghosts count,
 /// so interface and wall particles are not flagged). Only particles of the listed phases (those
 /// facing an unmodelled void: water, by default) are flagged.
+///
+/// A flagged particle gets the atmospheric pressure. That is right where the void it faces is
+/// the atmosphere, and wrong inside a sealed container: a cavity that opens in the water of a
+/// closed tank whose air is below atmospheric (flow separating at a corner) then holds a
+/// pressure above its surroundings and is pushed open, step after step. `regions` says where
+/// the atmosphere is: a flagged particle outside all of them is also flagged
+/// [`ParticleFlags::CAVITY`] and takes the gas's mean pressure instead.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ArcFreeSurface {
     /// R in units of L0 (method notes: any R in ≈ [0.75, 1.2] L0 classifies a lattice; 1.0).
     pub radius_factor: f64,
     /// Phases that may be flagged.
     pub phases: heapless::Vec<PhaseId, 4>,
+    /// Where the fluid may meet the atmosphere (m): a surface particle outside every box bounds
+    /// a cavity ([`ParticleFlags::CAVITY`]). Empty (default): the atmosphere everywhere.
+    pub regions: heapless::Vec<Aabb<2>, MAX_SURFACE_REGIONS>,
 }
 
 impl Default for ArcFreeSurface {
@@ -28,6 +42,7 @@ impl Default for ArcFreeSurface {
         Self {
             radius_factor: 1.0,
             phases,
+            regions: heapless::Vec::new(),
         }
     }
 }
@@ -111,6 +126,8 @@ impl Boundary<2> for ArcFreeSurface {
                 }),
             );
             flag.set(ParticleFlags::FREE_SURFACE, surface);
+            let cavity = !self.regions.is_empty() && !self.regions.iter().any(|b| b.contains(&c));
+            flag.set(ParticleFlags::CAVITY, surface && cavity);
         }
         Ok(())
     }

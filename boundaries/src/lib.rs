@@ -26,7 +26,7 @@
 //! | 1 start of step | [`begin_step`](Boundary::begin_step) | time `t`, `Δt`, step number ([`BeginContext`]) | the plugin's own state (move a wall) |
 //! | 2 body force | [`body_acceleration`](Boundary::body_acceleration) | [`BeginContext`] | returns an acceleration added to gravity (needs `Effects::BODY_FORCE`) |
 //! | 3 ghosts | [`generate_ghosts`](Boundary::generate_ghosts) | predicted positions, velocities, pressures, phases, rest densities, support, gravity ([`GhostContext`]) | pushes mirror particles ([`Ghost`]): position, owner, velocity map and offset, pressure offset |
-//! | 4 free surface | [`classify_surface`](Boundary::classify_surface) | positions (fluid then ghosts), phases, neighbour rows ([`SurfaceContext`]) | the fluid particles' [`ParticleFlags::FREE_SURFACE`] (atmospheric pressure) |
+//! | 4 free surface | [`classify_surface`](Boundary::classify_surface) | positions (fluid then ghosts), phases, neighbour rows ([`SurfaceContext`]) | the fluid particles' [`ParticleFlags::FREE_SURFACE`] (atmospheric pressure) and [`ParticleFlags::CAVITY`] (with it: the gas's mean pressure instead) |
 //! | 5 after the update | [`constrain`](Boundary::constrain) | old positions ([`ConstrainContext`]) | positions and velocities; returns how many it corrected |
 //! | 6 end of step | [`observe`](Boundary::observe) | the finished state: particles, GFD operator, gravity ([`ObserveContext`]) | the plugin's own state (probes, monitors) |
 //! | density sum | [`wall_number_density`](Boundary::wall_number_density) | a position ([`WallDensityContext`]) | returns the walls' share of the number density (fixed dummies) |
@@ -113,7 +113,7 @@ mod motion;
 mod points;
 mod walls;
 
-pub use arc::ArcFreeSurface;
+pub use arc::{ArcFreeSurface, MAX_SURFACE_REGIONS};
 pub use cushion_kernel::boundary::{
     BeginContext, Boundary, Capabilities, ConstrainContext, DensityKernel, GhostContext,
     ObserveContext, PluginError, StepTime, SurfaceContext, WallDensityContext,

@@ -237,8 +237,8 @@ pub struct SurfaceContext<'c, 'a, const D: usize> {
     pub phases: &'c [PhaseId],
     /// Neighbour rows and stencils (one row per fluid particle).
     pub gfd: &'c GfdOperator<'a, D>,
-    /// Flags of the fluid particles; [`ParticleFlags::FREE_SURFACE`] is cleared before the
-    /// hook runs.
+    /// Flags of the fluid particles; [`ParticleFlags::FREE_SURFACE`] and
+    /// [`ParticleFlags::CAVITY`] are cleared before the hook runs.
     pub flags: &'c mut [ParticleFlags],
 }
 

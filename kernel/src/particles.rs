@@ -28,6 +28,11 @@ impl ParticleFlags {
     /// A droplet: a liquid particle with fewer neighbours of its own phase than
     /// `StepSettings::droplet_below`, set at each step's stencils.
     pub const DROPLET: ParticleFlags = ParticleFlags(2);
+    /// With [`ParticleFlags::FREE_SURFACE`]: the particle bounds a cavity inside a sealed
+    /// container rather than the atmosphere, and its Dirichlet pressure is the gas's mean gauge
+    /// pressure of the last step (the pressure over the liquid it is in) instead of 0. Set by
+    /// the surface plugin (`ArcFreeSurface::regions`).
+    pub const CAVITY: ParticleFlags = ParticleFlags(4);
 
     /// Whether every bit of `other` is set.
     pub fn contains(self, other: ParticleFlags) -> bool {

@@ -763,6 +763,7 @@ impl<'a, const D: usize, S: LinearSolver> Simulation<'a, D, S> {
         let f = self.particles.fields_mut();
         for fl in f.flags.iter_mut() {
             fl.set(ParticleFlags::FREE_SURFACE, false);
+            fl.set(ParticleFlags::CAVITY, false);
         }
         if !enabled {
             return Ok(0);
@@ -1223,6 +1224,7 @@ impl<'a, const D: usize, S: LinearSolver> Simulation<'a, D, S> {
         self.replaced_rows = 0;
         self.droplets = 0;
         let mut isolated = 0;
+        let cavity_pressure = self.cavity_pressure();
         let ghosts_owner_offset = |k: usize| k - n;
         let few = self.settings.ballistic_below;
         for i in 0..n {
@@ -1391,6 +1393,9 @@ impl<'a, const D: usize, S: LinearSolver> Simulation<'a, D, S> {
             })?;
             if dirichlet {
                 rhs_i = 0.0;
+                if surface && self.particles.flags()[i].contains(ParticleFlags::CAVITY) {
+                    rhs_i = cavity_pressure;
+                }
                 if !surface {
                     isolated += 1;
                 }
@@ -1403,6 +1408,28 @@ impl<'a, const D: usize, S: LinearSolver> Simulation<'a, D, S> {
             }
         }
         Ok((isolated, density_error))
+    }
+
+    /// The Dirichlet pressure of a cavity's surface ([`ParticleFlags::CAVITY`]): the mean gauge
+    /// pressure of the gas particles at the last step (0 without gas, or without a cavity:
+    /// then the flags are the only pass).
+    fn cavity_pressure(&self) -> f64 {
+        if !self
+            .particles
+            .flags()
+            .iter()
+            .any(|f| f.contains(ParticleFlags::CAVITY))
+        {
+            return 0.0;
+        }
+        let (mut sum, mut count) = (0.0, 0usize);
+        for (k, p) in self.particles.pressure().iter().enumerate() {
+            if self.is_gas(k) {
+                sum += p;
+                count += 1;
+            }
+        }
+        if count == 0 { 0.0 } else { sum / count as f64 }
     }
 
     /// See [`StepSettings::density_filter`]: replace ρ* of every incompressible, non-surface

@@ -410,7 +410,16 @@ pub fn plugins_2d(scene: &Scene) -> Result<Plugins2, String> {
     if let Some(g) = w.guard {
         walls = walls.with_guard(g);
     }
-    let arc = scene.has(Effect::FreeSurface).then(ArcFreeSurface::default);
+    let arc = scene.has(Effect::FreeSurface).then(|| {
+        let mut arc = ArcFreeSurface::default();
+        for r in scene.free_surface.iter().flat_map(|f| &f.regions) {
+            // Validated: at most MAX_SURFACE_REGIONS.
+            let _ = arc
+                .regions
+                .push(Aabb::new(vector::<2>(&r.min), vector::<2>(&r.max)));
+        }
+        arc
+    });
     Ok((walls, arc, tank_frame::<2>(scene)))
 }
 

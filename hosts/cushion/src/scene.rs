@@ -42,6 +42,10 @@ pub struct Scene {
     /// as a body force (needs the `frame-acceleration` effect).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub frame: Option<TableFrame>,
+    /// Where the free surface meets the atmosphere (needs the `free-surface` effect; default:
+    /// everywhere).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub free_surface: Option<FreeSurface>,
     /// Fluid regions, filled on the lattice `min + (k + ½) L0`.
     pub fluid: Vec<FluidRegion>,
     /// What to measure.
@@ -226,6 +230,28 @@ pub struct WallBox {
     /// No lid.
     #[serde(default)]
     pub open_top: bool,
+}
+
+/// Where the `free-surface` effect may flag particles.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FreeSurface {
+    /// Boxes where the fluid may meet the atmosphere: a free-surface particle outside all of
+    /// them bounds a cavity in a sealed container and takes the gas's mean pressure instead of
+    /// the atmospheric. For a scene with an open tank and a sealed one: the open tank. At most
+    /// 8; empty: the atmosphere everywhere.
+    #[serde(default)]
+    pub regions: Vec<Region>,
+}
+
+/// An axis-aligned box.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Region {
+    /// Lower-left corner (m).
+    pub min: Vec<f64>,
+    /// Upper-right corner (m).
+    pub max: Vec<f64>,
 }
 
 /// A chain of walls.
@@ -894,6 +920,7 @@ impl Scene {
         self.validate_phases(&mut e);
         self.validate_walls(&mut e, d);
         self.validate_frame(&mut e, d);
+        self.validate_free_surface(&mut e, d);
         self.validate_fluid(&mut e, d);
         // The enclosure needs walls and regions that passed their own checks.
         if e.0.is_empty() {
@@ -1191,6 +1218,48 @@ impl Scene {
                 "`frame-acceleration` is on but the scene has no [frame]",
             ),
             (None, false) => {}
+        }
+    }
+
+    fn validate_free_surface(&self, e: &mut Errors, d: usize) {
+        let Some(fs) = &self.free_surface else {
+            return;
+        };
+        if !self.has(Effect::FreeSurface) {
+            e.add(
+                "effects",
+                self.effect_list(),
+                "a [free_surface] is given but `free-surface` is off",
+            );
+        }
+        let most = cushion_boundaries::MAX_SURFACE_REGIONS;
+        if fs.regions.len() > most {
+            e.add(
+                "free_surface.regions",
+                format!("{} boxes", fs.regions.len()),
+                &format!("at most {most}"),
+            );
+        }
+        if d != 2 && !fs.regions.is_empty() {
+            e.add(
+                "free_surface.regions",
+                format!("{} boxes", fs.regions.len()),
+                "only in 2D (the arc method is a 2D test)",
+            );
+            return;
+        }
+        for (k, r) in fs.regions.iter().enumerate() {
+            let f = |name: &str| format!("free_surface.regions[{k}].{name}");
+            if e.vector(&f("min"), &r.min, d)
+                && e.vector(&f("max"), &r.max, d)
+                && r.min.iter().zip(&r.max).any(|(a, b)| a >= b)
+            {
+                e.add(
+                    &f("max"),
+                    fmt_vec(&r.max),
+                    &format!("must be above min {} in every axis", fmt_vec(&r.min)),
+                );
+            }
         }
     }
 
@@ -1773,6 +1842,46 @@ mod tests {
             assert_eq!(named.is_some(), bad, "{sets:?}: {errors:?}");
             if let Some(e) = named {
                 assert!(e.problem.contains("droplet_below"), "{}", e.problem);
+            }
+        }
+    }
+
+    #[test]
+    fn free_surface_regions_need_the_effect_and_boxes() {
+        let text = crate::builtin::get("sloshing-air").expect("built-in").text;
+        let region = |r: &str| format!("free_surface={{regions=[{r}]}}");
+        for (sets, field) in [
+            (vec![], None),
+            (
+                vec![
+                    r#"effects=["gravity","second-phase","compressibility","frame-acceleration"]"#
+                        .to_string(),
+                ],
+                Some("effects"),
+            ),
+            (
+                vec![region("{min=[1.0,0.0],max=[0.5,1.0]}")],
+                Some("free_surface.regions[0].max"),
+            ),
+            (
+                vec![region("{min=[0.0],max=[0.5,1.0]}")],
+                Some("free_surface.regions[0].min"),
+            ),
+            (
+                vec![region(&["{min=[0.0,0.0],max=[1.0,1.0]}"; 9].join(","))],
+                Some("free_surface.regions"),
+            ),
+        ] {
+            let s = Scene::parse_with(text, &sets).expect("parses");
+            let errors = s.validate();
+            let fields: Vec<&str> = errors.iter().map(|e| e.field.as_str()).collect();
+            match field {
+                None => assert!(errors.is_empty(), "{sets:?}: {errors:?}"),
+                Some(f) => assert!(fields.contains(&f), "{sets:?}: {errors:?}"),
+            }
+            if field == Some("effects") {
+                let e = errors.iter().find(|e| e.field == "effects").expect("named");
+                assert!(e.problem.contains("[free_surface]"), "{}", e.problem);
             }
         }
     }

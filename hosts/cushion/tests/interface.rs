@@ -504,3 +504,69 @@ fn the_energy_budget_counts_what_shifting_and_the_wall_guard_move() {
     );
     assert_eq!(unshifted, 0.0);
 }
+
+/// `[free_surface] regions`: a hole in sealed water under air 10 kPa below atmospheric
+/// (docs/reproducers/sealed-cavity.toml). With the atmosphere outside the box the hole's rim
+/// bounds a cavity and takes the air's mean pressure (within 5 % at 0.04 s), and the hole
+/// closes by 0.1 s; with the atmosphere everywhere the rim is held at 0 gauge and the hole grows.
+#[test]
+fn a_cavity_in_sealed_water_takes_the_airs_pressure_and_closes() {
+    let scene = reproducer("sealed-cavity.toml");
+    let scene = scene.to_str().expect("path");
+    let rim = |out: &Path, last: bool| {
+        let arrays = frame(out, last, &["pressure", "free_surface", "phase"]);
+        let (p, fs, phase) = (&arrays[0], &arrays[1], &arrays[2]);
+        let air: Vec<f64> = (0..p.len())
+            .filter(|&k| phase[k] != 0.0)
+            .map(|k| p[k])
+            .collect();
+        let mean_air = air.iter().sum::<f64>() / air.len() as f64;
+        let rim: Vec<f64> = (0..p.len())
+            .filter(|&k| fs[k] != 0.0)
+            .map(|k| p[k])
+            .collect();
+        (rim, mean_air)
+    };
+    // The first frame after the start: the pressure the rim takes.
+    let sets = ["end_time=0.04", "output.frame_every=0.04"];
+    let (out, _, _) = run_completed(scene, "interface_cavity_p", &sets);
+    let (rim_p, mean_air) = rim(&out, true);
+    println!(
+        "cavity rim at 0.04 s: {} particles at {rim_p:?} Pa, air {mean_air:.0} Pa",
+        rim_p.len()
+    );
+    assert!(
+        !rim_p.is_empty() && mean_air < -5e3,
+        "{rim_p:?}, air {mean_air}"
+    );
+    for p in &rim_p {
+        assert!(
+            (p / mean_air - 1.0).abs() < 0.05,
+            "rim {p} Pa, air {mean_air} Pa"
+        );
+    }
+    let sets = ["end_time=0.1", "output.frame_every=0.1"];
+    let (out, _, _) = run_completed(scene, "interface_cavity", &sets);
+    let (start, _) = rim(&out, false);
+    let (closed, _) = rim(&out, true);
+    let open_sets = [
+        "end_time=0.1",
+        "output.frame_every=0.1",
+        "free_surface={regions=[]}",
+    ];
+    let (out, _, _) = run_completed(scene, "interface_cavity_open", &open_sets);
+    let (open, open_air) = rim(&out, true);
+    println!(
+        "rim particles at 0.1 s: {} as a cavity, {} at atmospheric pressure (air {open_air:.0} Pa)",
+        closed.len(),
+        open.len()
+    );
+    assert!(start.is_empty(), "no rim before the first step: {start:?}");
+    assert!(closed.is_empty(), "the cavity is still open: {closed:?}");
+    assert!(
+        open.len() > 16,
+        "the atmospheric hole did not grow: {}",
+        open.len()
+    );
+    assert!(open.iter().all(|p| *p == 0.0), "{open:?}");
+}
