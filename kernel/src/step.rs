@@ -1411,14 +1411,15 @@ impl<'a, const D: usize, S: LinearSolver> Simulation<'a, D, S> {
     }
 
     /// The Dirichlet pressure of a cavity's surface ([`ParticleFlags::CAVITY`]): the mean gauge
-    /// pressure of the gas particles at the last step (0 without gas, or without a cavity:
-    /// then the flags are the only pass).
+    /// pressure of the gas particles at the last step (0 without gas or without a cavity; no
+    /// pass at all without the free surface, one over the flags without a cavity).
     fn cavity_pressure(&self) -> f64 {
-        if !self
-            .particles
-            .flags()
-            .iter()
-            .any(|f| f.contains(ParticleFlags::CAVITY))
+        if !self.effects().contains(Effects::FREE_SURFACE)
+            || !self
+                .particles
+                .flags()
+                .iter()
+                .any(|f| f.contains(ParticleFlags::CAVITY))
         {
             return 0.0;
         }
