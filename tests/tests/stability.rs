@@ -13,7 +13,8 @@
 //! issue's note): the 2P dam break through the plunge (with the interface switches and
 //! stabilisers of its scene it blows up at 1.46 / 1.16 / 1.66 s at L0 = 0.02 m over three
 //! Courant numbers, short of the 1.8 s, its water spread into spray and dilated, at L0 = 0.04 by
-//! 2.3 % at 0.6 s and 2.7 % at 1.2 s by the Voronoi areas, beyond the suite's 1 %), sloshing with air through the first impacts (3.4 s at L0 = 0.01), a moving
+//! 2.3 % at 0.6 s and 2.7 % at 1.2 s by the Voronoi areas, beyond the suite's 1 %), sloshing with air through the first impacts (≈ 6.4 s; the scene ends at 3.35 s at
+//! L0 = 0.01 and 5.00 s at 0.005, at an air particle on the wall's contact line), a moving
 //! interface at density ratio 1000 / viscosity ratio 50 (a 3 cm water step under air: blows up
 //! at 0.075 s with the defaults; runs 2 s with the interface switches, hosts/cushion/tests/
 //! interface.rs, but its water volume grows 1.7 %, beyond the suite's 1 %).
