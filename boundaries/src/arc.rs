@@ -126,8 +126,9 @@ impl Boundary<2> for ArcFreeSurface {
                 }),
             );
             flag.set(ParticleFlags::FREE_SURFACE, surface);
-            let cavity = !self.regions.is_empty() && !self.regions.iter().any(|b| b.contains(&c));
-            flag.set(ParticleFlags::CAVITY, surface && cavity);
+            let cavity =
+                surface && !self.regions.is_empty() && !self.regions.iter().any(|b| b.contains(&c));
+            flag.set(ParticleFlags::CAVITY, cavity);
         }
         Ok(())
     }

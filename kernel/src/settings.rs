@@ -428,10 +428,9 @@ pub struct StepSettings<const D: usize> {
     /// that step; it removes the drift of the gas's pressure level, which the GFD divergence
     /// (not conservative: its volume-weighted sum over a closed box is not zero) integrates
     /// into every gas particle's state (in the 2P dam break the air reads itself compressed by
-    /// 1.0 % at 0.2 s and 4.5 % at 1.8 s while its Voronoi area shrank by 0.2 % and 1.6 %). Not
-    /// for a gas
-    /// open to an atmosphere (a free surface), behind a moving wall, or losing particles. The
-    /// step report gives the shift. Off by default.
+    /// 1.0 % at 0.2 s and 4.5 % at 1.8 s while its Voronoi area shrank by 0.2 % and 1.6 %).
+    /// Not for a gas open to an atmosphere (a free surface), behind a moving wall, or losing
+    /// particles. The step report gives the shift. Off by default.
     pub closed_gas_volume: bool,
     /// M-matrix guard of the PPE: a row whose GFD Laplacian has a negative weight (which lets
     /// the pressure oscillate from particle to particle) is replaced by the MPS Laplacian

@@ -460,8 +460,6 @@ pub struct Simulation<'a, const D: usize, S> {
     speed_limited: usize,
     droplets: usize,
     projection_work: f64,
-    /// The gas's projection work, the collision guard's and the speed limit's energy changes
-    /// of the last corrector (see [`StepReport`]).
     /// The energy the collision guard, the speed limit and shifting changed this step (see
     /// [`StepReport`]), and the gas's share of the projection's.
     energy_changes: [f64; 4],
@@ -1838,12 +1836,13 @@ impl<'a, const D: usize, S: LinearSolver> Simulation<'a, D, S> {
         }
         self.projection_work = work;
         self.energy_changes[0] = gas_work;
-        let kinetic = |p: &Particles<'a, D>| -> f64 {
-            p.velocity()
-                .iter()
-                .zip(p.rest_density())
-                .map(|(v, rho0)| 0.5 * rho0 * v.norm_squared())
-                .sum()
+        let kinetic = |p: &Particles<'a, D>| {
+            mechanical_energy(
+                p.position(),
+                p.velocity(),
+                p.rest_density(),
+                Vector::zeros(),
+            )
         };
         self.ballistic = ballistic;
         // The guard's and the limit's energy changes, summed only when they are on.

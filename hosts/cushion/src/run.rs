@@ -593,7 +593,7 @@ struct Summary<'a> {
     /// Gas particles slowed to `numerics.gas_speed_limit`, when it is set.
     #[serde(skip_serializing_if = "Option::is_none")]
     gas_speed_limited: Option<SpeedLimited>,
-    /// Kinetic energy the corrector's stages changed over the run.
+    /// The energy the corrector's stages, shifting and the constraints changed over the run.
     energy_budget: EnergyBudget,
     /// The pressure level shifts of `numerics.closed_gas_volume`, when it is set.
     #[serde(skip_serializing_if = "Option::is_none")]

@@ -1121,15 +1121,7 @@ impl Scene {
                 e.add("walls", "{}", "a 2D scene needs walls (boxes or polylines)");
             }
             for (k, b) in w.boxes.iter().enumerate() {
-                let ok_min = e.vector(&format!("walls.boxes[{k}].min"), &b.min, 2);
-                let ok_max = e.vector(&format!("walls.boxes[{k}].max"), &b.max, 2);
-                if ok_min && ok_max && (b.max[0] <= b.min[0] || b.max[1] <= b.min[1]) {
-                    e.add(
-                        &format!("walls.boxes[{k}].max"),
-                        fmt_vec(&b.max),
-                        &format!("must lie above and right of min {}", fmt_vec(&b.min)),
-                    );
-                }
+                e.aabb(&format!("walls.boxes[{k}]"), &b.min, &b.max, 2);
             }
             for (k, l) in w.polylines.iter().enumerate() {
                 if l.points.len() < 2 {
@@ -1249,17 +1241,7 @@ impl Scene {
             return;
         }
         for (k, r) in fs.regions.iter().enumerate() {
-            let f = |name: &str| format!("free_surface.regions[{k}].{name}");
-            if e.vector(&f("min"), &r.min, d)
-                && e.vector(&f("max"), &r.max, d)
-                && r.min.iter().zip(&r.max).any(|(a, b)| a >= b)
-            {
-                e.add(
-                    &f("max"),
-                    fmt_vec(&r.max),
-                    &format!("must be above min {} in every axis", fmt_vec(&r.min)),
-                );
-            }
+            e.aabb(&format!("free_surface.regions[{k}]"), &r.min, &r.max, d);
         }
     }
 
@@ -1296,7 +1278,7 @@ impl Scene {
                     &format!("no phase has this name ({})", self.phase_names()),
                 );
             }
-            let ok = e.vector(&f("min"), &r.min, d) & e.vector(&f("max"), &r.max, d);
+            let ok = e.aabb(&format!("fluid[{k}]"), &r.min, &r.max, d);
             if let Some(v) = &r.velocity {
                 e.vector(&f("velocity"), v, d);
             }
@@ -1313,14 +1295,6 @@ impl Scene {
                 }
             }
             if !ok {
-                continue;
-            }
-            if (0..d).any(|a| r.max[a] <= r.min[a]) {
-                e.add(
-                    &f("max"),
-                    fmt_vec(&r.max),
-                    &format!("must exceed min {} on every axis", fmt_vec(&r.min)),
-                );
                 continue;
             }
             if self.spacing > 0.0
@@ -1640,6 +1614,22 @@ impl Errors {
         if !(v.is_finite() && v > 0.0) {
             self.add(field, v, "must be a finite number > 0");
         }
+    }
+
+    /// Whether `prefix.min` and `prefix.max` are a box: `d` finite components each, `max` above
+    /// `min` on every axis (adds the errors if not).
+    fn aabb(&mut self, prefix: &str, min: &[f64], max: &[f64], d: usize) -> bool {
+        let ok = self.vector(&format!("{prefix}.min"), min, d)
+            & self.vector(&format!("{prefix}.max"), max, d);
+        if ok && (0..d).any(|a| max[a] <= min[a]) {
+            self.add(
+                &format!("{prefix}.max"),
+                fmt_vec(max),
+                &format!("must exceed min {} on every axis", fmt_vec(min)),
+            );
+            return false;
+        }
+        ok
     }
 
     /// Whether `v` has `d` finite components (adds the error if not).
