@@ -393,6 +393,19 @@ pub struct StepSettings<const D: usize> {
     /// kinetic energy (and momentum) of the limited gas particles only; the count shows
     /// whether it acts on a few particles now and then or on the flow.
     pub gas_speed_limit: Option<f64>,
+    /// Gas velocity smoothing ε (`None`, the default, for none): after the projection every gas
+    /// particle's velocity moves toward the kernel-weighted mean of its neighbours' (XSPH,
+    /// Monaghan 1989), `v_i += ε Σ_j W_ij (v_j − v_i) / Σ_j W_ij` over every neighbour of every
+    /// phase, wall images by their velocity rule (Wendland C2 kernel of support `re`), with
+    /// ε in (0, 1]. A stabilisation for a gas next to a liquid: the air's inertia is a
+    /// thousandth of the water's, so a pressure difference of a few pascals between
+    /// neighbouring air particles throws one about, and an air particle moving against the
+    /// water around it is what carries the sloshing tank's blow-ups at the water–air contact
+    /// line. What it changes: the velocities (and so the paths) of gas particles only, as an
+    /// added gas viscosity of order `ε re² / Δt` would, which keeps them moving with their
+    /// surroundings; the liquid's momentum and energy are untouched (the gas's kinetic-energy
+    /// change falls into the energy budget's "rest").
+    pub gas_smoothing: Option<f64>,
     /// Parameters of the collision guard (used when [`Effects::COLLISION`] is on).
     pub collision: Collision,
     /// Parameters of particle shifting (used when [`Effects::SHIFTING`] is on).
@@ -477,6 +490,7 @@ impl<const D: usize> StepSettings<D> {
             max_speed: 100.0,
             retire_outside: false,
             gas_speed_limit: None,
+            gas_smoothing: None,
             collision: Collision::default(),
             shifting: Shifting::default(),
             ballistic_below: 4,
@@ -571,6 +585,11 @@ impl<const D: usize> StepSettings<D> {
                 self.density_support,
                 "a length in (0, gfd.support]",
             );
+        }
+        if let Some(eps) = self.gas_smoothing
+            && !(eps > 0.0 && eps <= 1.0)
+        {
+            return bad("gas_smoothing", eps, "a value in (0, 1]");
         }
         if !(self.collision.distance > 0.0 && self.collision.distance < 1.0) {
             return bad(

@@ -1836,6 +1836,9 @@ impl<'a, const D: usize, S: LinearSolver> Simulation<'a, D, S> {
         }
         self.projection_work = work;
         self.energy_changes[0] = gas_work;
+        if let Some(eps) = self.settings.gas_smoothing {
+            self.smooth_gas_velocities(eps);
+        }
         let kinetic = |p: &Particles<'a, D>| {
             mechanical_energy(
                 p.position(),
@@ -1874,6 +1877,42 @@ impl<'a, const D: usize, S: LinearSolver> Simulation<'a, D, S> {
             self.shift(dt, gravity);
         }
         collisions
+    }
+
+    /// See [`StepSettings::gas_smoothing`]: XSPH on the gas particles, on the rows built at
+    /// `r*` (images' velocities by their rule from the projected velocities). The increments
+    /// go through `work.shift` (free until shifting) so every particle reads the same
+    /// velocities.
+    fn smooth_gas_velocities(&mut self, eps: f64) {
+        let n = self.particles.len();
+        let h = 0.5 * self.settings.gfd.support;
+        self.particles.refresh_ghost_velocities();
+        let p = self.particles.position_all();
+        let v = self.particles.velocity_all();
+        for i in 0..n {
+            let mut dv = Vector::<D>::zeros();
+            if self.is_gas(i) {
+                let (mut sum, mut total) = (Vector::<D>::zeros(), 0.0);
+                for &j in self.gfd.neighbours(i) {
+                    let j = j as usize;
+                    let w = weight::wendland::<D>((p[j] - p[i]).norm(), h);
+                    sum += (v[j] - v[i]) * w;
+                    total += w;
+                }
+                if total > 0.0 {
+                    dv = sum * (eps / total);
+                }
+            }
+            self.work.shift[i] = dv;
+        }
+        for (v, dv) in self
+            .particles
+            .velocity_mut()
+            .iter_mut()
+            .zip(&self.work.shift[..n])
+        {
+            *v += dv;
+        }
     }
 
     /// See [`StepSettings::gas_speed_limit`]; returns the number of gas particles slowed.

@@ -131,6 +131,7 @@ pub fn settings<const D: usize>(scene: &Scene) -> StepSettings<D> {
         s.m_matrix_guard = g;
     }
     s.gas_speed_limit = n.gas_speed_limit;
+    s.gas_smoothing = n.gas_smoothing;
     if let Some(k) = n.droplet_below {
         s.droplet_below = k;
     }

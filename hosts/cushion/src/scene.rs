@@ -684,6 +684,11 @@ pub struct Numerics {
     /// `StepSettings::gas_speed_limit`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub gas_speed_limit: Option<f64>,
+    /// Gas velocity smoothing ε in (0, 1] (default none): after the projection each gas
+    /// particle's velocity moves the fraction ε toward the kernel-weighted mean of its
+    /// neighbours' (see `StepSettings::gas_smoothing`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub gas_smoothing: Option<f64>,
     /// A liquid particle with fewer neighbours of its own phase than this is a droplet in
     /// another phase: its pressure row drops the source (default 0, off; see
     /// `StepSettings::droplet_below`).
@@ -1468,6 +1473,11 @@ impl Scene {
         }
         if let Some(v) = n.gas_speed_limit {
             e.positive("numerics.gas_speed_limit", v);
+        }
+        if let Some(v) = n.gas_smoothing
+            && !(v > 0.0 && v <= 1.0)
+        {
+            e.add("numerics.gas_smoothing", v, "must be in (0, 1]");
         }
         if let Some(k) = n.droplet_below
             && k > 64

@@ -5,7 +5,8 @@
 //! grows); with the switches it runs its 2 s. What it does not yet hold, printed here and in the
 //! issue's note: the water's volume grows (≈ 1.7 % at 2 s) and the air, squeezed by it, reads
 //! several kPa above its initial pressure. Also: the gas speed limit (`numerics.gas_speed_limit`)
-//! acts on gas particles only and is counted, and a lone drop (`numerics.droplet_below`) takes
+//! acts on gas particles only and is counted, gas velocity smoothing (`numerics.gas_smoothing`)
+//! changes only the gas's velocities, and a lone drop (`numerics.droplet_below`) takes
 //! the air's pressure.
 
 mod common;
@@ -96,6 +97,71 @@ fn the_collapsing_step_under_air_runs_with_the_interface_switches() {
         air.is_finite() && speed.is_finite() && speed < bound,
         "{text}"
     );
+}
+
+/// `numerics.gas_smoothing` changes gas velocities only: one step of the collapsing step (no
+/// across-phase shifting, so nothing the gas does reaches the water within the step) with and
+/// without it leaves every water particle's velocity and position bit for bit the same, moves
+/// the air's, and pulls each air particle toward its neighbours' velocity (the spread of the
+/// air's velocities about their mean shrinks: the air starts at rest and is set moving by the
+/// step's projection).
+#[test]
+fn gas_smoothing_changes_only_the_gas_and_evens_it() {
+    let scene = reproducer("two-layer-step.toml");
+    let one_step = [
+        r#"effects=["gravity","viscosity","second-phase","compressibility"]"#,
+        r#"time_step={rule="fixed",dt=1e-3}"#,
+        "end_time=1e-3",
+        "output.frame_every=1e-3",
+    ];
+    let run = |tag: &str, extra: Option<&str>| {
+        let mut sets = one_step.to_vec();
+        sets.extend(extra);
+        let (out, _, _) = run_completed(scene.to_str().expect("path"), tag, &sets);
+        last_frame(&out, &["velocity", "position", "phase"])
+    };
+    let plain = run("interface_smoothing_off", None);
+    let smoothed = run("interface_smoothing_on", Some("numerics.gas_smoothing=0.5"));
+    let phase = &plain[2];
+    let components = plain[0].len() / phase.len();
+    let (mut changed, mut spread) = (0, [0.0; 2]);
+    let mut mean = [[0.0; 3]; 2];
+    let air: Vec<usize> = (0..phase.len()).filter(|&k| phase[k] == 1.0).collect();
+    for (run, m) in [&plain, &smoothed].iter().zip(mean.iter_mut()) {
+        for &k in &air {
+            for c in 0..components {
+                m[c] += run[0][k * components + c] / air.len() as f64;
+            }
+        }
+    }
+    for (k, &ph) in phase.iter().enumerate() {
+        let range = k * components..(k + 1) * components;
+        if ph == 0.0 {
+            assert_eq!(
+                plain[0][range.clone()],
+                smoothed[0][range.clone()],
+                "water {k}"
+            );
+            assert_eq!(plain[1][range.clone()], smoothed[1][range], "water {k}");
+        } else {
+            changed += usize::from(plain[0][range.clone()] != smoothed[0][range.clone()]);
+            for (s, (run, m)) in spread.iter_mut().zip([&plain, &smoothed].iter().zip(&mean)) {
+                *s += range
+                    .clone()
+                    .map(|i| (run[0][i] - m[i % components]).powi(2))
+                    .sum::<f64>();
+            }
+        }
+    }
+    let rms = spread.map(|s| (s / air.len() as f64).sqrt());
+    println!(
+        "gas smoothing 0.5, one step: {changed} of {} air velocities changed, their spread {:.3e} → {:.3e} m/s",
+        air.len(),
+        rms[0],
+        rms[1]
+    );
+    assert!(changed > air.len() / 2, "{changed} of {}", air.len());
+    assert!(rms[1] < rms[0], "{rms:?}");
 }
 
 /// `numerics.gas_speed_limit` slows gas particles only, and the summary counts it: the same
