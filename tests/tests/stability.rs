@@ -9,11 +9,13 @@
 //! particles next to the moving wall pair up), pocket within 0.43 % of the law; piston at twice
 //! the amplitude: closest pair 0.141 L0, kinetic energy 0.48 of the acoustic energy put in; 2D
 //! injection to 2 s: closest pair 0.80 L0, water volume 0.038 %, pocket within 0.07 %.
+//! The 2P dam break through the plunge (built-in `dam-break-2p` at L0 = 0.02 m to 1.8 s, with
+//! the gas velocity smoothing its scene now turns on) is in the host's tests,
+//! `hosts/cushion/tests/stability_2p.rs`, as it builds the scene: closest pair 0.616 L0, water
+//! volume 0.655 %, kinetic energy ≤ 0.511 of the initial potential energy, air mean within
+//! 0.37 % of the law; 2 468 steps, ≈ 3 minutes.
 //! Not in the suite because they do not run or do not hold the invariants (the hard-cases
-//! issue's note): the 2P dam break through the plunge (with the interface switches and
-//! stabilisers of its scene it blows up at 1.46 / 1.16 / 1.66 s at L0 = 0.02 m over three
-//! Courant numbers, short of the 1.8 s, its water spread into spray and dilated, at L0 = 0.04 by
-//! 2.3 % at 0.6 s and 2.7 % at 1.2 s by the Voronoi areas, beyond the suite's 1 %), sloshing with air through the first impacts (≈ 6.4 s; the scene ends at 3.35 s at
+//! issue's note): sloshing with air through the first impacts (≈ 6.4 s; the scene ends at 3.35 s at
 //! L0 = 0.01 and 5.00 s at 0.005, at an air particle on the wall's contact line), a moving
 //! interface at density ratio 1000 / viscosity ratio 50 (a 3 cm water step under air: blows up
 //! at 0.075 s with the defaults; runs 2 s with the interface switches, hosts/cushion/tests/

@@ -1,0 +1,121 @@
+//! The stability suite's two-phase dam break (hard-cases issue; the other cases are in
+//! `tests/tests/stability.rs`, whose watch this uses): the built-in `dam-break-2p` at the
+//! paper's coarse L0 = 0.02 m (9 660 particles) through the plunge, to 1.8 s, watched after every
+//! step: finite state, no particle outside the tank, no pair closer than 0.1 L0, the water's
+//! volume within 1 %, the air's mass exact, the kinetic energy below the initial potential
+//! energy, and the air's mean pressure within 5 % of the polytropic law of its volume (the
+//! tank's area less the water's, the water's own change bounded by the 1 %).
+//! About 2 minutes in release.
+
+use cushion::build::{self, Setup};
+use cushion::builtin;
+use cushion_cases::stability::Watch;
+use cushion_kernel::Vector;
+use cushion_kernel::linsolve::{Preconditioner, SolverSettings};
+use cushion_kernel::particles::PhaseId;
+use cushion_kernel::step::Simulation;
+
+const P0: f64 = 101_325.0;
+
+#[test]
+fn the_two_phase_dam_break_through_the_plunge_at_l0_0_02() {
+    let end = 1.8;
+    let overrides = ["spacing=0.02".to_string(), format!("end_time={end}")];
+    let scene =
+        builtin::parse(builtin::get("dam-break-2p").expect("built-in"), &overrides).expect("scene");
+    let l0 = scene.spacing;
+    let mut plugins = build::plugins_2d(&scene).expect("plugins");
+    let Setup {
+        settings,
+        particles,
+        domain,
+        capacity,
+    } = build::setup::<2>(&scene);
+    let solver = SolverSettings {
+        tolerance: scene.solver.tolerance,
+        max_iterations: scene.solver.max_iterations,
+    };
+    let mut sim = Simulation::boxed(
+        settings,
+        particles,
+        domain,
+        capacity,
+        solver,
+        Preconditioner::Ilu0,
+    )
+    .expect("simulation");
+    let (width, height) = (3.22, 1.2);
+    let (water, air) = (PhaseId(0), PhaseId(1));
+    // Made after the first step, whose start fixes the particles' masses (paper Eq. 7) that
+    // the water's volume is measured by.
+    let mut watch: Option<Watch<2>> = None;
+    let start = std::time::Instant::now();
+    let mut mean_air: (f64, f64) = (f64::INFINITY, f64::NEG_INFINITY);
+    while sim.time() < end - 1e-9 {
+        let t = sim.time();
+        sim.step(&mut plugins)
+            .unwrap_or_else(|e| panic!("step at t = {t:.4} s: {e}"));
+        let p = sim.particles();
+        let (sum, count) = (0..p.len())
+            .filter(|&i| p.phase()[i] == air)
+            .fold((0.0, 0usize), |(s, c), i| (s + p.pressure()[i], c + 1));
+        let mean = P0 + sum / count.max(1) as f64;
+        mean_air = (mean_air.0.min(mean), mean_air.1.max(mean));
+        // The water's volume is held within 1 % (checked), so the air's is the tank's less the
+        // column's, V₀, within 0.25 %: the law p₀ (V₀/V)ⁿ is p₀ within 0.35 %.
+        let law = P0;
+        let gfd = sim.gfd();
+        let watch = watch.get_or_insert_with(|| {
+            Watch::new(
+                p,
+                l0,
+                Vector::<2>::new(0.0, -9.81),
+                0.0,
+                Some(water),
+                Some(air),
+            )
+        });
+        watch.step(
+            p,
+            &|i| gfd.neighbours(i),
+            &|x| x[0] < -1e-9 || x[0] > width + 1e-9 || x[1] < -1e-9 || x[1] > height + 1e-9,
+            0.0,
+            Some((mean, law)),
+        );
+    }
+    let watch = watch.expect("watched");
+    let r = watch.report();
+    println!(
+        "2P dam break, L0 = 0.02 m, {} particles, to {end} s: {} steps in {:.0} s, air mean {:+.0} … {:+.0} Pa gauge; {}",
+        sim.particles().len(),
+        sim.steps(),
+        start.elapsed().as_secs_f64(),
+        mean_air.0 - P0,
+        mean_air.1 - P0,
+        r.summary()
+    );
+    assert!(r.steps > 0, "no step watched");
+    assert_eq!(r.non_finite, None, "non-finite state");
+    assert_eq!(r.escaped, 0, "particles outside the tank");
+    assert!(r.closest_pair >= 0.1, "a pair at {:.3} L0", r.closest_pair);
+    assert!(
+        r.air_mass_change == 0.0 && r.air_particles.0 == r.air_particles.1,
+        "air mass changed by {:e}",
+        r.air_mass_change
+    );
+    assert!(
+        r.energy_ratio <= 1.0,
+        "kinetic energy {:.3} × the initial potential energy",
+        r.energy_ratio
+    );
+    assert!(
+        r.water_volume_change <= 0.01,
+        "water volume changed {:.3} %",
+        100.0 * r.water_volume_change
+    );
+    assert!(
+        r.pocket_law_error <= 0.05,
+        "air mean {:.2} % off the polytropic law",
+        100.0 * r.pocket_law_error
+    );
+}
