@@ -1217,6 +1217,11 @@ fn drive<const D: usize, S: LinearSolver, B: Boundary<D>>(
     }
     for (unit, file, label) in [
         ("Pa", "probes_pressure.png", "gauge pressure (Pa)"),
+        (
+            "Pa absolute",
+            "probes_absolute_pressure.png",
+            "absolute pressure (Pa)",
+        ),
         ("m", "probes_position.png", "position (m)"),
         ("J/m²", "probes_energy.png", "energy (J/m²)"),
         ("J/m", "probes_energy.png", "energy (J per m of depth)"),

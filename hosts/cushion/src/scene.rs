@@ -492,9 +492,10 @@ impl Probe {
     /// The unit of its values in a scene of `dimension` (a 2D volume is per metre of depth).
     pub fn unit(&self, dimension: u8) -> &'static str {
         match self {
-            Probe::Pressure { .. } | Probe::PocketPressure { .. } | Probe::MeanPressure { .. } => {
-                "Pa"
-            }
+            Probe::Pressure { .. } | Probe::PocketPressure { .. } => "Pa",
+            // The one absolute pressure among the probes: its own unit, so that probes.csv's
+            // header and the plots keep it apart from the gauge pressures.
+            Probe::MeanPressure { .. } => "Pa absolute",
             Probe::EntrappedAir {
                 quantity: PocketQuantity::Pressure,
                 ..

@@ -127,7 +127,7 @@ fn short_2d_run_writes_every_output() {
     assert!(steps >= 50);
     assert!(s["stages"].as_array().expect("stages").len() >= 8);
     assert!(s["ms_per_step"].as_f64().expect("ms") > 0.0);
-    check_probes(&dir, &["bottom (Pa)", "air mean (Pa)"], steps);
+    check_probes(&dir, &["bottom (Pa)", "air mean (Pa absolute)"], steps);
     let frames = check_frames(&dir, 600);
     assert_eq!(frames as u64, s["frames"].as_u64().expect("frames"));
     assert!(frames >= 6, "frames at 0, 0.01, …, 0.05 s");
