@@ -11,9 +11,9 @@
 //! injection to 2 s: closest pair 0.80 L0, water volume 0.038 %, pocket within 0.07 %.
 //! The 2P dam break through the plunge (built-in `dam-break-2p` at L0 = 0.02 m to 1.8 s, with
 //! the gas velocity smoothing its scene now turns on) is in the host's tests,
-//! `hosts/cushion/tests/stability_2p.rs`, as it builds the scene: closest pair 0.616 L0, water
-//! volume 0.655 %, kinetic energy ≤ 0.511 of the initial potential energy, air mean within
-//! 0.37 % of the law; 2 468 steps, ≈ 3 minutes.
+//! `hosts/cushion/tests/stability_2p.rs`, as it builds the scene: closest pair 0.572 L0, water
+//! volume 0.559 %, kinetic energy ≤ 0.508 of the initial potential energy, air mean within
+//! 0.33 % of the law; 2 508 steps, ≈ 3 minutes.
 //! Not in the suite because they do not run or do not hold the invariants (the hard-cases
 //! issue's note): sloshing with air through the first impacts (≈ 6.4 s; the scene ends at 3.35 s at
 //! L0 = 0.01 and 5.00 s at 0.005, at an air particle on the wall's contact line), a moving
