@@ -241,3 +241,39 @@ impl<const D: usize> Watch<D> {
         &self.report
     }
 }
+
+/// Panic, naming `what` and the invariant, unless every invariant of the issue held over the
+/// run (printing the report first).
+pub fn assert_stable(what: &str, r: &StabilityReport) {
+    println!("{what}: {}", r.summary());
+    assert!(r.steps > 0, "{what}: no step watched");
+    assert_eq!(r.non_finite, None, "{what}: non-finite state");
+    assert_eq!(r.escaped, 0, "{what}: particles outside the fluid space");
+    assert!(
+        r.closest_pair >= 0.1,
+        "{what}: a pair at {:.3} L0",
+        r.closest_pair
+    );
+    assert!(
+        r.air_mass_change == 0.0 && r.air_particles.0 == r.air_particles.1,
+        "{what}: air mass changed by {:e} ({} → {} particles)",
+        r.air_mass_change,
+        r.air_particles.0,
+        r.air_particles.1
+    );
+    assert!(
+        r.energy_ratio <= 1.0,
+        "{what}: kinetic energy {:.3} × the energy put in",
+        r.energy_ratio
+    );
+    assert!(
+        r.water_volume_change <= 0.01,
+        "{what}: water volume changed {:.3} %",
+        100.0 * r.water_volume_change
+    );
+    assert!(
+        r.pocket_law_error <= 0.05,
+        "{what}: pocket pressure {:.2} % off the polytropic law of its volume",
+        100.0 * r.pocket_law_error
+    );
+}

@@ -21,46 +21,12 @@
 //! at 0.075 s with the defaults; runs 2 s with the interface switches, hosts/cushion/tests/
 //! interface.rs, but its water volume grows 1.7 %, beyond the suite's 1 %).
 
-use cushion_cases::stability::{StabilityReport, Watch};
+use cushion_cases::stability::{Watch, assert_stable};
 use cushion_cases::tube::{self, AirTubeSettings, CompressionSettings};
 use cushion_kernel::Vector;
 use cushion_kernel::particles::{Particles, PhaseId};
 
 const P0: f64 = 101_325.0;
-
-fn assert_stable(what: &str, r: &StabilityReport) {
-    println!("{what}: {}", r.summary());
-    assert!(r.steps > 0, "{what}: no step watched");
-    assert_eq!(r.non_finite, None, "{what}: non-finite state");
-    assert_eq!(r.escaped, 0, "{what}: particles outside the fluid space");
-    assert!(
-        r.closest_pair >= 0.1,
-        "{what}: a pair at {:.3} L0",
-        r.closest_pair
-    );
-    assert!(
-        r.air_mass_change == 0.0 && r.air_particles.0 == r.air_particles.1,
-        "{what}: air mass changed by {:e} ({} → {} particles)",
-        r.air_mass_change,
-        r.air_particles.0,
-        r.air_particles.1
-    );
-    assert!(
-        r.energy_ratio <= 1.0,
-        "{what}: kinetic energy {:.3} × the energy put in",
-        r.energy_ratio
-    );
-    assert!(
-        r.water_volume_change <= 0.01,
-        "{what}: water volume changed {:.3} %",
-        100.0 * r.water_volume_change
-    );
-    assert!(
-        r.pocket_law_error <= 0.05,
-        "{what}: pocket pressure {:.2} % off the polytropic law of its volume",
-        100.0 * r.pocket_law_error
-    );
-}
 
 /// A watch on a weightless 1D gas column (phase 0).
 fn gas_column_watch(p: &Particles<'_, 1>, l0: f64) -> Watch<1> {

@@ -9,7 +9,7 @@
 
 use cushion::build::{self, Setup};
 use cushion::builtin;
-use cushion_cases::stability::Watch;
+use cushion_cases::stability::{Watch, assert_stable};
 use cushion_kernel::Vector;
 use cushion_kernel::linsolve::{Preconditioner, SolverSettings};
 use cushion_kernel::particles::PhaseId;
@@ -86,36 +86,12 @@ fn the_two_phase_dam_break_through_the_plunge_at_l0_0_02() {
     let watch = watch.expect("watched");
     let r = watch.report();
     println!(
-        "2P dam break, L0 = 0.02 m, {} particles, to {end} s: {} steps in {:.0} s, air mean {:+.0} … {:+.0} Pa gauge; {}",
+        "2P dam break, L0 = 0.02 m, {} particles, to {end} s: {} steps in {:.0} s, air mean {:+.0} … {:+.0} Pa gauge",
         sim.particles().len(),
         sim.steps(),
         start.elapsed().as_secs_f64(),
         mean_air.0 - P0,
         mean_air.1 - P0,
-        r.summary()
     );
-    assert!(r.steps > 0, "no step watched");
-    assert_eq!(r.non_finite, None, "non-finite state");
-    assert_eq!(r.escaped, 0, "particles outside the tank");
-    assert!(r.closest_pair >= 0.1, "a pair at {:.3} L0", r.closest_pair);
-    assert!(
-        r.air_mass_change == 0.0 && r.air_particles.0 == r.air_particles.1,
-        "air mass changed by {:e}",
-        r.air_mass_change
-    );
-    assert!(
-        r.energy_ratio <= 1.0,
-        "kinetic energy {:.3} × the initial potential energy",
-        r.energy_ratio
-    );
-    assert!(
-        r.water_volume_change <= 0.01,
-        "water volume changed {:.3} %",
-        100.0 * r.water_volume_change
-    );
-    assert!(
-        r.pocket_law_error <= 0.05,
-        "air mean {:.2} % off the polytropic law",
-        100.0 * r.pocket_law_error
-    );
+    assert_stable("2P dam break through the plunge", r);
 }
