@@ -5,7 +5,7 @@
 //! volume within 1 %, the air's mass exact, the kinetic energy below the initial potential
 //! energy, and the air's mean pressure within 5 % of the polytropic law of its volume (the
 //! tank's area less the water's, the water's own change bounded by the 1 %).
-//! About 2 minutes in release.
+//! About 3 minutes in release (164–229 s measured).
 
 use cushion::build::{self, Setup};
 use cushion::builtin;
@@ -61,9 +61,6 @@ fn the_two_phase_dam_break_through_the_plunge_at_l0_0_02() {
             .fold((0.0, 0usize), |(s, c), i| (s + p.pressure()[i], c + 1));
         let mean = P0 + sum / count.max(1) as f64;
         mean_air = (mean_air.0.min(mean), mean_air.1.max(mean));
-        // The water's volume is held within 1 % (checked), so the air's is the tank's less the
-        // column's, V₀, within 0.25 %: the law p₀ (V₀/V)ⁿ is p₀ within 0.35 %.
-        let law = P0;
         let gfd = sim.gfd();
         let watch = watch.get_or_insert_with(|| {
             Watch::new(
@@ -80,7 +77,9 @@ fn the_two_phase_dam_break_through_the_plunge_at_l0_0_02() {
             &|i| gfd.neighbours(i),
             &|x| x[0] < -1e-9 || x[0] > width + 1e-9 || x[1] < -1e-9 || x[1] > height + 1e-9,
             0.0,
-            Some((mean, law)),
+            // The water's volume is held within 1 % (checked), so the air's is the tank's less
+            // the column's, V₀, within 0.25 %: the law p₀ (V₀/V)ⁿ is p₀ within 0.35 %.
+            Some((mean, P0)),
         );
     }
     let watch = watch.expect("watched");
