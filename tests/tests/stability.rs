@@ -14,9 +14,12 @@
 //! `hosts/cushion/tests/stability_2p.rs`, as it builds the scene: closest pair 0.572 L0, water
 //! volume 0.559 %, kinetic energy ≤ 0.508 of the initial potential energy, air mean within
 //! 0.33 % of the law; 2 508 steps, ≈ 3 minutes.
+//! The sealed sloshing tank at rest (`sloshing-air` with the table off, L0 = 0.01 m, 6 s) is in
+//! `hosts/cushion/tests/stability_rest.rs`: closest pair 0.795 L0, water volume 0.064 %, pocket
+//! within 0.02 % of the law, the water's largest speed 0.063 m/s; ≈ 2 minutes.
 //! Not in the suite because they do not run or do not hold the invariants (the hard-cases
-//! issue's note): sloshing with air through the first impacts (≈ 6.4 s; the scene ends at 3.35 s at
-//! L0 = 0.01 and 5.00 s at 0.005, at an air particle on the wall's contact line), a moving
+//! issue's note): sloshing with air through the first impacts (≈ 6.4 s; the scene ends at 4.44 s at
+//! L0 = 0.01 and 5.41–5.72 s at 0.005, at an air particle on the wall's contact line), a moving
 //! interface at density ratio 1000 / viscosity ratio 50 (a 3 cm water step under air: blows up
 //! at 0.075 s with the defaults; runs 2 s with the interface switches, hosts/cushion/tests/
 //! interface.rs, but its water volume grows 1.7 %, beyond the suite's 1 %).

@@ -1,0 +1,133 @@
+//! The stability suite's tank at rest (hard-cases issue): the built-in `sloshing-air` with the
+//! table switched off, at L0 = 0.01 m (2 171 particles), for 6 s. Nothing drives the water, so
+//! whatever moves it is the scheme's own: the watch of `cushion_cases::stability` after every
+//! step (finite state, no particle outside the tanks or inside the block between them, no pair
+//! closer than 0.1 L0, the water's volume within 1 %, the air's mass exact, the kinetic energy
+//! below the initial potential energy, the pocket's mean pressure within 5 % of the polytropic
+//! law of its volume, the volume from the right tank's water level).
+//!
+//! Before the scene turned on `density_filter` this tank at rest blew up at 3.99 s (its water's
+//! largest speed 0.008 m/s at 1 s, 0.054 m/s at 3 s, growing at the channel's lips and along the
+//! inner wall: the density term's wall instability of `StepSettings::density_filter`).
+//! About 1–2 minutes in release.
+
+use cushion::build::{self, Setup};
+use cushion::builtin;
+use cushion::scene::Effect;
+use cushion_cases::stability::{Watch, assert_stable};
+use cushion_kernel::Vector;
+use cushion_kernel::linsolve::{Preconditioner, SolverSettings};
+use cushion_kernel::particles::{Particles, PhaseId};
+use cushion_kernel::step::Simulation;
+
+const P0: f64 = 101_325.0;
+
+/// Whether a point is outside the water and air's space: the two tanks, the channel under the
+/// block, the left tank open up to its walls' top at 1.0 m.
+fn outside(x: &Vector<2>) -> bool {
+    let (x, y) = (x[0], x[1]);
+    let eps = 1e-9;
+    let in_left = (-eps..=1.0 + eps).contains(&x) && (-eps..=1.0 + eps).contains(&y);
+    let in_channel = (1.0..=1.15).contains(&x) && (-eps..=0.09 + eps).contains(&y);
+    let in_right = (1.15 - eps..=1.22 + eps).contains(&x) && (-eps..=0.48 + eps).contains(&y);
+    !(in_left || in_channel || in_right)
+}
+
+/// The right tank's water level (m): the mean over its columns of the top water particle, plus
+/// half a spacing.
+fn right_level(p: &Particles<'_, 2>, water: PhaseId, l0: f64) -> f64 {
+    let columns = ((1.22 - 1.15) / l0).round() as usize;
+    let mut top = vec![f64::NEG_INFINITY; columns];
+    for i in 0..p.len() {
+        let x = p.position()[i];
+        if p.phase()[i] == water && x[0] > 1.15 {
+            let k = (((x[0] - 1.15) / l0) as usize).min(columns - 1);
+            top[k] = top[k].max(x[1]);
+        }
+    }
+    top.iter().sum::<f64>() / columns as f64 + 0.5 * l0
+}
+
+#[test]
+fn the_sealed_sloshing_tank_at_rest_stays_at_rest() {
+    let end = 6.0;
+    let overrides = ["spacing=0.01".to_string(), format!("end_time={end}")];
+    let mut scene =
+        builtin::parse(builtin::get("sloshing-air").expect("built-in"), &overrides).expect("scene");
+    scene.frame = None;
+    scene.effects.retain(|e| *e != Effect::FrameAcceleration);
+    let l0 = scene.spacing;
+    let n = scene.phases[1]
+        .gas
+        .as_ref()
+        .expect("the air is a gas")
+        .index;
+    let mut plugins = build::plugins_2d(&scene).expect("plugins");
+    let Setup {
+        settings,
+        particles,
+        domain,
+        capacity,
+    } = build::setup::<2>(&scene);
+    let solver = SolverSettings {
+        tolerance: scene.solver.tolerance,
+        max_iterations: scene.solver.max_iterations,
+    };
+    let mut sim = Simulation::boxed(
+        settings,
+        particles,
+        domain,
+        capacity,
+        solver,
+        Preconditioner::Ilu0,
+    )
+    .expect("simulation");
+    let (water, air) = (PhaseId(0), PhaseId(1));
+    let width = 1.22 - 1.15;
+    let pocket0 = width * (0.48 - 0.17);
+    // Made after the first step, whose start fixes the particles' masses (paper Eq. 7).
+    let mut watch: Option<Watch<2>> = None;
+    let start = std::time::Instant::now();
+    let mut fastest: f64 = 0.0;
+    let mut swing: (f64, f64) = (f64::INFINITY, f64::NEG_INFINITY);
+    while sim.time() < end - 1e-9 {
+        let t = sim.time();
+        sim.step(&mut plugins)
+            .unwrap_or_else(|e| panic!("step at t = {t:.4} s: {e}"));
+        let p = sim.particles();
+        let (sum, count) = (0..p.len())
+            .filter(|&i| p.phase()[i] == air)
+            .fold((0.0, 0usize), |(s, c), i| (s + p.pressure()[i], c + 1));
+        let mean = P0 + sum / count.max(1) as f64;
+        swing = (swing.0.min(mean - P0), swing.1.max(mean - P0));
+        let volume = width * (0.48 - right_level(p, water, l0));
+        let law = P0 * (pocket0 / volume).powf(n);
+        fastest = (0..p.len())
+            .filter(|&i| p.phase()[i] == water)
+            .map(|i| p.velocity()[i].norm())
+            .fold(fastest, f64::max);
+        let gfd = sim.gfd();
+        let watch = watch.get_or_insert_with(|| {
+            Watch::new(
+                p,
+                l0,
+                Vector::<2>::new(0.0, -9.81),
+                0.0,
+                Some(water),
+                Some(air),
+            )
+        });
+        watch.step(p, &|i| gfd.neighbours(i), &outside, 0.0, Some((mean, law)));
+    }
+    let watch = watch.expect("watched");
+    println!(
+        "sloshing tank at rest, L0 = 0.01 m, {} particles, to {end} s: {} steps in {:.0} s, \
+         water's largest speed {fastest:.4} m/s, pocket {:+.0} … {:+.0} Pa gauge",
+        sim.particles().len(),
+        sim.steps(),
+        start.elapsed().as_secs_f64(),
+        swing.0,
+        swing.1,
+    );
+    assert_stable("sealed sloshing tank at rest", watch.report());
+}
