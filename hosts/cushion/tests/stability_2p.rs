@@ -7,13 +7,12 @@
 //! tank's area less the water's, the water's own change bounded by the 1 %).
 //! About 3 minutes in release (164–229 s measured).
 
-use cushion::build::{self, Setup};
+mod sim;
+
 use cushion::builtin;
 use cushion_cases::stability::{Watch, assert_stable};
 use cushion_kernel::Vector;
-use cushion_kernel::linsolve::{Preconditioner, SolverSettings};
 use cushion_kernel::particles::PhaseId;
-use cushion_kernel::step::Simulation;
 
 const P0: f64 = 101_325.0;
 
@@ -24,26 +23,7 @@ fn the_two_phase_dam_break_through_the_plunge_at_l0_0_02() {
     let scene =
         builtin::parse(builtin::get("dam-break-2p").expect("built-in"), &overrides).expect("scene");
     let l0 = scene.spacing;
-    let mut plugins = build::plugins_2d(&scene).expect("plugins");
-    let Setup {
-        settings,
-        particles,
-        domain,
-        capacity,
-    } = build::setup::<2>(&scene);
-    let solver = SolverSettings {
-        tolerance: scene.solver.tolerance,
-        max_iterations: scene.solver.max_iterations,
-    };
-    let mut sim = Simulation::boxed(
-        settings,
-        particles,
-        domain,
-        capacity,
-        solver,
-        Preconditioner::Ilu0,
-    )
-    .expect("simulation");
+    let (mut sim, mut plugins) = sim::simulation_2d(&scene);
     let (width, height) = (3.22, 1.2);
     let (water, air) = (PhaseId(0), PhaseId(1));
     // Made after the first step, whose start fixes the particles' masses (paper Eq. 7) that

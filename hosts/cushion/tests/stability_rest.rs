@@ -11,14 +11,13 @@
 //! inner wall: the density term's wall instability of `StepSettings::density_filter`).
 //! About 1–2 minutes in release.
 
-use cushion::build::{self, Setup};
+mod sim;
+
 use cushion::builtin;
 use cushion::scene::Effect;
 use cushion_cases::stability::{Watch, assert_stable};
 use cushion_kernel::Vector;
-use cushion_kernel::linsolve::{Preconditioner, SolverSettings};
 use cushion_kernel::particles::{Particles, PhaseId};
-use cushion_kernel::step::Simulation;
 
 const P0: f64 = 101_325.0;
 
@@ -62,26 +61,7 @@ fn the_sealed_sloshing_tank_at_rest_stays_at_rest() {
         .as_ref()
         .expect("the air is a gas")
         .index;
-    let mut plugins = build::plugins_2d(&scene).expect("plugins");
-    let Setup {
-        settings,
-        particles,
-        domain,
-        capacity,
-    } = build::setup::<2>(&scene);
-    let solver = SolverSettings {
-        tolerance: scene.solver.tolerance,
-        max_iterations: scene.solver.max_iterations,
-    };
-    let mut sim = Simulation::boxed(
-        settings,
-        particles,
-        domain,
-        capacity,
-        solver,
-        Preconditioner::Ilu0,
-    )
-    .expect("simulation");
+    let (mut sim, mut plugins) = sim::simulation_2d(&scene);
     let (water, air) = (PhaseId(0), PhaseId(1));
     let width = 1.22 - 1.15;
     let pocket0 = width * (0.48 - 0.17);
