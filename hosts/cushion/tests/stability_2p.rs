@@ -11,10 +11,9 @@ mod sim;
 
 use cushion::builtin;
 use cushion_cases::stability::{Watch, assert_stable};
-use cushion_kernel::Vector;
 use cushion_kernel::particles::PhaseId;
 
-const P0: f64 = 101_325.0;
+use sim::P0;
 
 #[test]
 fn the_two_phase_dam_break_through_the_plunge_at_l0_0_02() {
@@ -25,9 +24,8 @@ fn the_two_phase_dam_break_through_the_plunge_at_l0_0_02() {
     let l0 = scene.spacing;
     let (mut sim, mut plugins) = sim::simulation_2d(&scene);
     let (width, height) = (3.22, 1.2);
-    let (water, air) = (PhaseId(0), PhaseId(1));
-    // Made after the first step, whose start fixes the particles' masses (paper Eq. 7) that
-    // the water's volume is measured by.
+    let air = PhaseId(1);
+    // Made after the first step (see `sim::watch`).
     let mut watch: Option<Watch<2>> = None;
     let start = std::time::Instant::now();
     let mut mean_air: (f64, f64) = (f64::INFINITY, f64::NEG_INFINITY);
@@ -36,22 +34,10 @@ fn the_two_phase_dam_break_through_the_plunge_at_l0_0_02() {
         sim.step(&mut plugins)
             .unwrap_or_else(|e| panic!("step at t = {t:.4} s: {e}"));
         let p = sim.particles();
-        let (sum, count) = (0..p.len())
-            .filter(|&i| p.phase()[i] == air)
-            .fold((0.0, 0usize), |(s, c), i| (s + p.pressure()[i], c + 1));
-        let mean = P0 + sum / count.max(1) as f64;
+        let mean = sim::mean_pressure(p, air);
         mean_air = (mean_air.0.min(mean), mean_air.1.max(mean));
         let gfd = sim.gfd();
-        let watch = watch.get_or_insert_with(|| {
-            Watch::new(
-                p,
-                l0,
-                Vector::<2>::new(0.0, -9.81),
-                0.0,
-                Some(water),
-                Some(air),
-            )
-        });
+        let watch = watch.get_or_insert_with(|| sim::watch(p, l0));
         watch.step(
             p,
             &|i| gfd.neighbours(i),

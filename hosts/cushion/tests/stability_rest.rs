@@ -19,7 +19,7 @@ use cushion_cases::stability::{Watch, assert_stable};
 use cushion_kernel::Vector;
 use cushion_kernel::particles::{Particles, PhaseId};
 
-const P0: f64 = 101_325.0;
+use sim::P0;
 
 /// Whether a point is outside the water and air's space: the two tanks, the channel under the
 /// block, the left tank open up to its walls' top at 1.0 m.
@@ -65,7 +65,7 @@ fn the_sealed_sloshing_tank_at_rest_stays_at_rest() {
     let (water, air) = (PhaseId(0), PhaseId(1));
     let width = 1.22 - 1.15;
     let pocket0 = width * (0.48 - 0.17);
-    // Made after the first step, whose start fixes the particles' masses (paper Eq. 7).
+    // Made after the first step (see `sim::watch`).
     let mut watch: Option<Watch<2>> = None;
     let start = std::time::Instant::now();
     let mut fastest: f64 = 0.0;
@@ -75,10 +75,7 @@ fn the_sealed_sloshing_tank_at_rest_stays_at_rest() {
         sim.step(&mut plugins)
             .unwrap_or_else(|e| panic!("step at t = {t:.4} s: {e}"));
         let p = sim.particles();
-        let (sum, count) = (0..p.len())
-            .filter(|&i| p.phase()[i] == air)
-            .fold((0.0, 0usize), |(s, c), i| (s + p.pressure()[i], c + 1));
-        let mean = P0 + sum / count.max(1) as f64;
+        let mean = sim::mean_pressure(p, air);
         swing = (swing.0.min(mean - P0), swing.1.max(mean - P0));
         let volume = width * (0.48 - right_level(p, water, l0));
         let law = P0 * (pocket0 / volume).powf(n);
@@ -87,16 +84,7 @@ fn the_sealed_sloshing_tank_at_rest_stays_at_rest() {
             .map(|i| p.velocity()[i].norm())
             .fold(fastest, f64::max);
         let gfd = sim.gfd();
-        let watch = watch.get_or_insert_with(|| {
-            Watch::new(
-                p,
-                l0,
-                Vector::<2>::new(0.0, -9.81),
-                0.0,
-                Some(water),
-                Some(air),
-            )
-        });
+        let watch = watch.get_or_insert_with(|| sim::watch(p, l0));
         watch.step(p, &|i| gfd.neighbours(i), &outside, 0.0, Some((mean, law)));
     }
     let watch = watch.expect("watched");
