@@ -15,11 +15,13 @@
 //! volume 0.559 %, kinetic energy ≤ 0.508 of the initial potential energy, air mean within
 //! 0.33 % of the law; 2 508 steps, ≈ 3 minutes.
 //! The sealed sloshing tank at rest (`sloshing-air` with the table off, L0 = 0.01 m, 6 s) is in
-//! `hosts/cushion/tests/stability_rest.rs`: closest pair 0.795 L0, water volume 0.064 %, pocket
-//! within 0.02 % of the law, the water's largest speed 0.063 m/s; ≈ 2 minutes.
+//! `hosts/cushion/tests/stability_rest.rs`: closest pair 0.843 L0, water volume 0.104 %, pocket
+//! within 0.00 % of the law, the water's largest speed 0.060 m/s (free-slip walls and gas
+//! smoothing, the scene's since session 12); ≈ 2 minutes.
 //! Not in the suite because they do not run or do not hold the invariants (the hard-cases
-//! issue's note): sloshing with air through the first impacts (≈ 6.4 s; the scene ends at 4.44 s at
-//! L0 = 0.01 and 5.41–5.72 s at 0.005, at an air particle on the wall's contact line), a moving
+//! issue's note): sloshing with air through the first impacts (≈ 6.4 s; the scene ends at
+//! 5.47–7.27 s at L0 = 0.01, four runs, and 5.97–6.57 s at 0.005, three runs, in the pocket at its
+//! water surface), a moving
 //! interface at density ratio 1000 / viscosity ratio 50 (a 3 cm water step under air: blows up
 //! at 0.075 s with the defaults; runs 2 s with the interface switches, hosts/cushion/tests/
 //! interface.rs, but its water volume grows 1.7 %, beyond the suite's 1 %).

@@ -9,7 +9,9 @@
 //! Before the scene turned on `density_filter` this tank at rest blew up at 3.99 s (its water's
 //! largest speed 0.008 m/s at 1 s, 0.054 m/s at 3 s, growing at the channel's lips and along the
 //! inner wall: the density term's wall instability of `StepSettings::density_filter`).
-//! About 1–2 minutes in release.
+//! With the scene's free-slip walls and gas smoothing (session 12): closest pair 0.843 L0, water
+//! volume 0.104 %, pocket within 0.00 % of the law, the water's largest speed 0.060 m/s, the
+//! pocket −131 … +48 Pa gauge. About 1–2 minutes in release.
 
 mod sim;
 
