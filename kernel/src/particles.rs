@@ -30,8 +30,9 @@ impl ParticleFlags {
     pub const DROPLET: ParticleFlags = ParticleFlags(2);
     /// With [`ParticleFlags::FREE_SURFACE`]: the particle bounds a cavity inside a sealed
     /// container rather than the atmosphere, and its Dirichlet pressure is the gas's mean gauge
-    /// pressure of the last step (the pressure over the liquid it is in) instead of 0. Set by
-    /// the surface plugin (`ArcFreeSurface::regions`).
+    /// pressure of the last step (the pressure over the liquid it is in) where that is below
+    /// atmospheric, else 0: a void inside the liquid held above the liquid round it is pushed
+    /// open. Set by the surface plugin (`ArcFreeSurface::regions`).
     pub const CAVITY: ParticleFlags = ParticleFlags(4);
 
     /// Whether every bit of `other` is set.

@@ -1409,8 +1409,17 @@ impl<'a, const D: usize, S: LinearSolver> Simulation<'a, D, S> {
     }
 
     /// The Dirichlet pressure of a cavity's surface ([`ParticleFlags::CAVITY`]): the mean gauge
-    /// pressure of the gas particles at the last step (0 without gas or without a cavity; no
-    /// pass at all without the free surface, one over the flags without a cavity).
+    /// pressure of the gas particles at the last step where that is below atmospheric, else
+    /// atmospheric (0 without gas or without a cavity; no pass at all without the free surface,
+    /// one over the flags without a cavity).
+    ///
+    /// A cavity opens inside the liquid, where the flow separates at a corner; it is a void, not
+    /// the pocket. Held at a pressure above the liquid's around it, it is pushed open step
+    /// after step: with the gas's mean alone, the sloshing tank's pocket at +10 … +17 kPa (its
+    /// water driven into the right tank) held a void opening at the channel's lips at that
+    /// pressure and it grew from the lips into the channel and the left tank in 0.15 s
+    /// (L0 = 0.01, 5.30 → 5.45 s) until the run blew up. Below atmospheric the gas's mean is
+    /// the lower bound the cavity needs (the no-tension floor under a pocket below atmospheric).
     fn cavity_pressure(&self) -> f64 {
         if !self.effects().contains(Effects::FREE_SURFACE)
             || !self
@@ -1428,7 +1437,11 @@ impl<'a, const D: usize, S: LinearSolver> Simulation<'a, D, S> {
                 count += 1;
             }
         }
-        if count == 0 { 0.0 } else { sum / count as f64 }
+        if count == 0 {
+            0.0
+        } else {
+            (sum / count as f64).min(0.0)
+        }
     }
 
     /// See [`StepSettings::density_filter`]: replace ρ* of every incompressible, non-surface

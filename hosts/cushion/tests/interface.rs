@@ -571,6 +571,51 @@ fn the_energy_budget_counts_what_shifting_and_the_wall_guard_move() {
     assert_eq!(unshifted, 0.0);
 }
 
+/// `[free_surface] regions` with the air above atmospheric: the same hole in sealed water, the
+/// air's reference state 10 kPa above atmospheric (the reproducer's raised by 20 kPa), so that
+/// in the first steps the air rises to ≈ +300 Pa (the hole's closing then expands it below
+/// atmospheric). While the air is above atmospheric the cavity's rim is held at atmospheric, not
+/// at the air's mean: a void inside the water held above the water round it is pushed open (the
+/// sloshing tank's pocket at +10 … +17 kPa inflated a void from the channel's lips until the run
+/// blew up). The hole closes by 0.1 s.
+#[test]
+fn a_cavity_under_air_above_atmospheric_is_held_at_atmospheric_and_closes() {
+    let scene = reproducer("sealed-cavity.toml");
+    let scene = scene.to_str().expect("path");
+    let rim = |out: &Path, last: bool| {
+        let arrays = frame(out, last, &["pressure", "free_surface", "phase"]);
+        let (p, fs, phase) = (&arrays[0], &arrays[1], &arrays[2]);
+        let air: Vec<f64> = (0..p.len())
+            .filter(|&k| phase[k] != 0.0)
+            .map(|k| p[k])
+            .collect();
+        let mean_air = air.iter().sum::<f64>() / air.len() as f64;
+        let rim: Vec<f64> = (0..p.len())
+            .filter(|&k| fs[k] != 0.0)
+            .map(|k| p[k])
+            .collect();
+        (rim, mean_air)
+    };
+    let gas = "phases.1.gas={ index = 1.4, reference_pressure = 111325.0 }";
+    let sets = ["end_time=0.005", "output.frame_every=0.005", gas];
+    let (out, _, _) = run_completed(scene, "interface_cavity_above_p", &sets);
+    let (rim_p, mean_air) = rim(&out, true);
+    println!(
+        "cavity rim at 0.005 s: {} particles at {rim_p:?} Pa, air {mean_air:.0} Pa",
+        rim_p.len()
+    );
+    assert!(
+        !rim_p.is_empty() && mean_air > 100.0,
+        "{rim_p:?}, air {mean_air}"
+    );
+    assert!(rim_p.iter().all(|p| *p == 0.0), "{rim_p:?}");
+    let sets = ["end_time=0.1", "output.frame_every=0.1", gas];
+    let (out, _, _) = run_completed(scene, "interface_cavity_above", &sets);
+    let (closed, _) = rim(&out, true);
+    println!("rim particles at 0.1 s: {}", closed.len());
+    assert!(closed.is_empty(), "the cavity is still open: {closed:?}");
+}
+
 /// `[free_surface] regions`: a hole in sealed water under air 10 kPa below atmospheric
 /// (docs/reproducers/sealed-cavity.toml). With the atmosphere outside the box the hole's rim
 /// bounds a cavity and takes the air's mean pressure (within 5 % at 0.04 s), and the hole
