@@ -571,6 +571,23 @@ fn the_energy_budget_counts_what_shifting_and_the_wall_guard_move() {
     assert_eq!(unshifted, 0.0);
 }
 
+/// The pressures of a frame's surface particles (a cavity's rim) and the air's mean (Pa); the
+/// first frame after the start, or the last.
+fn cavity_rim(out: &Path, last: bool) -> (Vec<f64>, f64) {
+    let arrays = frame(out, last, &["pressure", "free_surface", "phase"]);
+    let (p, fs, phase) = (&arrays[0], &arrays[1], &arrays[2]);
+    let air: Vec<f64> = (0..p.len())
+        .filter(|&k| phase[k] != 0.0)
+        .map(|k| p[k])
+        .collect();
+    let mean_air = air.iter().sum::<f64>() / air.len() as f64;
+    let rim: Vec<f64> = (0..p.len())
+        .filter(|&k| fs[k] != 0.0)
+        .map(|k| p[k])
+        .collect();
+    (rim, mean_air)
+}
+
 /// `[free_surface] regions` with the air above atmospheric: the same hole in sealed water, the
 /// air's reference state 10 kPa above atmospheric (the reproducer's raised by 20 kPa), so that
 /// in the first steps the air rises to ≈ +300 Pa (the hole's closing then expands it below
@@ -582,24 +599,10 @@ fn the_energy_budget_counts_what_shifting_and_the_wall_guard_move() {
 fn a_cavity_under_air_above_atmospheric_is_held_at_atmospheric_and_closes() {
     let scene = reproducer("sealed-cavity.toml");
     let scene = scene.to_str().expect("path");
-    let rim = |out: &Path, last: bool| {
-        let arrays = frame(out, last, &["pressure", "free_surface", "phase"]);
-        let (p, fs, phase) = (&arrays[0], &arrays[1], &arrays[2]);
-        let air: Vec<f64> = (0..p.len())
-            .filter(|&k| phase[k] != 0.0)
-            .map(|k| p[k])
-            .collect();
-        let mean_air = air.iter().sum::<f64>() / air.len() as f64;
-        let rim: Vec<f64> = (0..p.len())
-            .filter(|&k| fs[k] != 0.0)
-            .map(|k| p[k])
-            .collect();
-        (rim, mean_air)
-    };
     let gas = "phases.1.gas={ index = 1.4, reference_pressure = 111325.0 }";
     let sets = ["end_time=0.005", "output.frame_every=0.005", gas];
     let (out, _, _) = run_completed(scene, "interface_cavity_above_p", &sets);
-    let (rim_p, mean_air) = rim(&out, true);
+    let (rim_p, mean_air) = cavity_rim(&out, true);
     println!(
         "cavity rim at 0.005 s: {} particles at {rim_p:?} Pa, air {mean_air:.0} Pa",
         rim_p.len()
@@ -611,7 +614,7 @@ fn a_cavity_under_air_above_atmospheric_is_held_at_atmospheric_and_closes() {
     assert!(rim_p.iter().all(|p| *p == 0.0), "{rim_p:?}");
     let sets = ["end_time=0.1", "output.frame_every=0.1", gas];
     let (out, _, _) = run_completed(scene, "interface_cavity_above", &sets);
-    let (closed, _) = rim(&out, true);
+    let (closed, _) = cavity_rim(&out, true);
     println!("rim particles at 0.1 s: {}", closed.len());
     assert!(closed.is_empty(), "the cavity is still open: {closed:?}");
 }
@@ -624,24 +627,10 @@ fn a_cavity_under_air_above_atmospheric_is_held_at_atmospheric_and_closes() {
 fn a_cavity_in_sealed_water_takes_the_airs_pressure_and_closes() {
     let scene = reproducer("sealed-cavity.toml");
     let scene = scene.to_str().expect("path");
-    let rim = |out: &Path, last: bool| {
-        let arrays = frame(out, last, &["pressure", "free_surface", "phase"]);
-        let (p, fs, phase) = (&arrays[0], &arrays[1], &arrays[2]);
-        let air: Vec<f64> = (0..p.len())
-            .filter(|&k| phase[k] != 0.0)
-            .map(|k| p[k])
-            .collect();
-        let mean_air = air.iter().sum::<f64>() / air.len() as f64;
-        let rim: Vec<f64> = (0..p.len())
-            .filter(|&k| fs[k] != 0.0)
-            .map(|k| p[k])
-            .collect();
-        (rim, mean_air)
-    };
     // The first frame after the start: the pressure the rim takes.
     let sets = ["end_time=0.04", "output.frame_every=0.04"];
     let (out, _, _) = run_completed(scene, "interface_cavity_p", &sets);
-    let (rim_p, mean_air) = rim(&out, true);
+    let (rim_p, mean_air) = cavity_rim(&out, true);
     println!(
         "cavity rim at 0.04 s: {} particles at {rim_p:?} Pa, air {mean_air:.0} Pa",
         rim_p.len()
@@ -658,15 +647,15 @@ fn a_cavity_in_sealed_water_takes_the_airs_pressure_and_closes() {
     }
     let sets = ["end_time=0.1", "output.frame_every=0.1"];
     let (out, _, _) = run_completed(scene, "interface_cavity", &sets);
-    let (start, _) = rim(&out, false);
-    let (closed, _) = rim(&out, true);
+    let (start, _) = cavity_rim(&out, false);
+    let (closed, _) = cavity_rim(&out, true);
     let open_sets = [
         "end_time=0.1",
         "output.frame_every=0.1",
         "free_surface={regions=[]}",
     ];
     let (out, _, _) = run_completed(scene, "interface_cavity_open", &open_sets);
-    let (open, open_air) = rim(&out, true);
+    let (open, open_air) = cavity_rim(&out, true);
     println!(
         "rim particles at 0.1 s: {} as a cavity, {} at atmospheric pressure (air {open_air:.0} Pa)",
         closed.len(),
