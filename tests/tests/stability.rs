@@ -20,8 +20,8 @@
 //! smoothing, the scene's since session 12); ≈ 2 minutes.
 //! Not in the suite because they do not run or do not hold the invariants (the hard-cases
 //! issue's note): sloshing with air through the first impacts (≈ 6.4 s; the scene ends at
-//! 5.47–7.27 s at L0 = 0.01 and 5.97–6.57 s at 0.005, four runs each, in the pocket at its
-//! water surface), a moving
+//! 6.21–6.73 s at L0 = 0.01, four runs, and 6.49 / 6.63 s at 0.005, two runs, in the pocket at
+//! its water surface), a moving
 //! interface at density ratio 1000 / viscosity ratio 50 (a 3 cm water step under air: blows up
 //! at 0.075 s with the defaults; runs 2 s with the interface switches, hosts/cushion/tests/
 //! interface.rs, but its water volume grows 1.7 %, beyond the suite's 1 %).
