@@ -34,6 +34,9 @@ impl ParticleFlags {
     /// atmospheric, else 0: a void inside the liquid held above the liquid round it is pushed
     /// open. Set by the surface plugin (`ArcFreeSurface::regions`).
     pub const CAVITY: ParticleFlags = ParticleFlags(4);
+    /// A bubble: a gas particle with fewer neighbours of its own phase than
+    /// `StepSettings::bubble_below`, set at each step's stencils.
+    pub const BUBBLE: ParticleFlags = ParticleFlags(8);
 
     /// Whether every bit of `other` is set.
     pub fn contains(self, other: ParticleFlags) -> bool {

@@ -434,6 +434,21 @@ pub struct StepSettings<const D: usize> {
     /// (at most the droplets' share of a region, which the step report counts); the droplets
     /// still feel the gas's pressure and viscosity. Off by default.
     pub droplet_one_way: bool,
+    /// A gas particle with fewer neighbours of its own phase than this (its own mirror images
+    /// not counted) is a bubble: air drawn into the liquid, one spacing across. It moves with
+    /// the liquid around it: its pressure row keeps the Laplacian but drops the source and the
+    /// equation of state's term, so its pressure is the one the liquid around it gives, and
+    /// after the projection its velocity is the Wendland-weighted mean of its liquid neighbours'
+    /// (images included); it is not shifted, and neither the no-tension floor nor a cavity's
+    /// pressure reads it. A single gas particle's divergence against the water around it is
+    /// not a compression of the gas, and solved as one (its inertia a thousandth of the
+    /// water's) it was what both hard cases ended at: in the sealed sloshing tank an air
+    /// particle drawn 2 cm under the surface went to −120 kPa gauge in one step, below
+    /// vacuum, and the no-tension floor let the water round it follow. What it changes: a bubble
+    /// neither rises through the liquid (no buoyant slip) nor keeps its own volume; its mass
+    /// stays (the particle is kept, and rejoins the gas once it has this many gas neighbours
+    /// again). 0 (the default) turns this off; it only matters with a gas phase.
+    pub bubble_below: usize,
     /// The gas fills what the liquid leaves of a closed, rigid container, so its total volume
     /// is fixed: after each solve every pressure (gas and liquid) is shifted by one constant so
     /// that the gas particles' volumes by the equation of state, `Σ ρ₀/ρ(p)` over the gas,
@@ -496,6 +511,7 @@ impl<const D: usize> StepSettings<D> {
             ballistic_below: 4,
             droplet_below: 0,
             droplet_one_way: false,
+            bubble_below: 0,
             closed_gas_volume: false,
             m_matrix_guard: false,
         }

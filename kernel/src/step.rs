@@ -287,6 +287,9 @@ pub struct StepReport {
     /// Liquid particles whose pressure row dropped its source as droplets
     /// ([`StepSettings::droplet_below`]).
     pub droplets: usize,
+    /// Gas particles moved with the liquid around them as bubbles
+    /// ([`StepSettings::bubble_below`]).
+    pub bubbles: usize,
     /// Time spent per [`Stage`] (ns; zeros with the `()` clock).
     pub stage_ns: [u64; STAGES],
 }
@@ -459,6 +462,7 @@ pub struct Simulation<'a, const D: usize, S> {
     replaced_rows: usize,
     speed_limited: usize,
     droplets: usize,
+    bubbles: usize,
     projection_work: f64,
     /// The energy the collision guard, the speed limit and shifting changed this step (see
     /// [`StepReport`]), and the gas's share of the projection's.
@@ -543,6 +547,7 @@ impl<'a, const D: usize, S: LinearSolver> Simulation<'a, D, S> {
             replaced_rows: 0,
             speed_limited: 0,
             droplets: 0,
+            bubbles: 0,
             projection_work: 0.0,
             energy_changes: [0.0; 4],
             mps_laplacian: 0.0,
@@ -818,7 +823,10 @@ impl<'a, const D: usize, S: LinearSolver> Simulation<'a, D, S> {
         let models = &self.settings.phases;
         for &j in self.gfd.neighbours(i) {
             let j = j as usize;
-            if own_phase && phase[j] != phase[i]
+            // A liquid counts a bubble in it as its own (the bubble fills its volume).
+            let bubble_in_liquid = kernel == DensityKernel::Sharp
+                && self.particles.flags()[self.particles.owner(j)].contains(ParticleFlags::BUBBLE);
+            if own_phase && phase[j] != phase[i] && !bubble_in_liquid
                 || kernel == DensityKernel::W2 && self.one_way_pair(i, j)
             {
                 continue;
@@ -1037,6 +1045,7 @@ impl<'a, const D: usize, S: LinearSolver> Simulation<'a, D, S> {
         report.replaced_rows = self.replaced_rows;
         report.speed_limited = self.speed_limited;
         report.droplets = self.droplets;
+        report.bubbles = self.bubbles;
         report.projection_energy = self.projection_work;
         report.projection_energy_gas = self.energy_changes[0];
         report.collision_energy = self.energy_changes[1];
@@ -1211,6 +1220,14 @@ impl<'a, const D: usize, S: LinearSolver> Simulation<'a, D, S> {
                 self.work.density[i] = rho_state;
             }
         }
+        // A bubble stands for the liquid around it in ρ̄_ij.
+        for i in 0..n {
+            if self.is_bubble(i)
+                && let Some(rho) = self.surrounding_liquid_density(i)
+            {
+                self.work.density[i] = rho;
+            }
+        }
         for k in n..total {
             let o = self.particles.ghost_owner(k - n);
             self.work.density[k] = self.work.density[o];
@@ -1256,7 +1273,12 @@ impl<'a, const D: usize, S: LinearSolver> Simulation<'a, D, S> {
             } else {
                 0.0
             };
-            let gas = self.gas_row(i, rho_star, div, div_old, dt);
+            // A bubble keeps the Laplacian only: the liquid around it gives its pressure.
+            let gas = if self.is_bubble(i) {
+                Some((0.0, 0.0))
+            } else {
+                self.gas_row(i, rho_star, div, div_old, dt)
+            };
             let droplet = gas.is_none() && self.is_droplet(i);
             if droplet {
                 self.droplets += 1;
@@ -1432,7 +1454,7 @@ impl<'a, const D: usize, S: LinearSolver> Simulation<'a, D, S> {
         }
         let (mut sum, mut count) = (0.0, 0usize);
         for (k, p) in self.particles.pressure().iter().enumerate() {
-            if self.is_gas(k) {
+            if self.is_gas(k) && !self.is_bubble(k) {
                 sum += p;
                 count += 1;
             }
@@ -1585,6 +1607,9 @@ impl<'a, const D: usize, S: LinearSolver> Simulation<'a, D, S> {
             let Some(phase) = self.settings.phase(self.particles.phase()[i]) else {
                 continue;
             };
+            if self.is_bubble(i) {
+                continue; // its density in the operators is the liquid's
+            }
             if let PhaseModel::Polytropic {
                 index,
                 reference_pressure,
@@ -1740,14 +1765,16 @@ impl<'a, const D: usize, S: LinearSolver> Simulation<'a, D, S> {
             let liquid = |ph: &crate::particles::PhaseId| {
                 phases[ph.0 as usize].model == PhaseModel::Incompressible
             };
-            // The lowest ambient pressure: the atmosphere's, or a gas's below it.
+            // The lowest ambient pressure: the atmosphere's, or a gas's below it (a bubble's
+            // is the liquid's around it, not an ambient one).
             let floor = f
                 .pressure
                 .iter()
                 .zip(f.phase.iter())
+                .zip(f.flags.iter())
                 .take(n)
-                .filter(|(_, ph)| !liquid(ph))
-                .fold(0.0, |m: f64, (p, _)| m.min(*p));
+                .filter(|((_, ph), fl)| !liquid(ph) && !fl.contains(ParticleFlags::BUBBLE))
+                .fold(0.0, |m: f64, ((p, _), _)| m.min(*p));
             for (p, ph) in f.pressure.iter_mut().zip(f.phase.iter()).take(n) {
                 if *p < floor && liquid(ph) {
                     *p = floor;
@@ -1818,6 +1845,11 @@ impl<'a, const D: usize, S: LinearSolver> Simulation<'a, D, S> {
                 self.work.old_gradient[i] = Vector::<D>::zeros();
                 continue; // v = v*: gravity only
             }
+            if self.is_bubble(i) {
+                // Its velocity is the liquid's around it, set below.
+                self.work.old_gradient[i] = Vector::<D>::zeros();
+                continue;
+            }
             let g = if self.settings.spacing_weighted_interface {
                 let p = self.particles.pressure_all();
                 let mut g = Vector::<D>::zeros();
@@ -1851,6 +1883,9 @@ impl<'a, const D: usize, S: LinearSolver> Simulation<'a, D, S> {
         self.energy_changes[0] = gas_work;
         if let Some(eps) = self.settings.gas_smoothing {
             self.smooth_gas_velocities(eps);
+        }
+        if self.bubbles > 0 {
+            self.carry_bubbles();
         }
         let kinetic = |p: &Particles<'a, D>| {
             mechanical_energy(
@@ -1926,6 +1961,40 @@ impl<'a, const D: usize, S: LinearSolver> Simulation<'a, D, S> {
         {
             *v += dv;
         }
+    }
+
+    /// See [`StepSettings::bubble_below`]: a bubble takes the Wendland-weighted mean velocity of
+    /// its liquid neighbours (images by their rule from the projected velocities), through
+    /// `work.shift` (free until shifting); one without a liquid neighbour keeps its own.
+    fn carry_bubbles(&mut self) {
+        let n = self.particles.len();
+        let h = 0.5 * self.settings.gfd.support;
+        self.particles.refresh_ghost_velocities();
+        let p = self.particles.position_all();
+        let v = self.particles.velocity_all();
+        let phase = self.particles.phase_all();
+        let phases = &self.settings.phases;
+        let liquid = |j: usize| phases[phase[j].0 as usize].model == PhaseModel::Incompressible;
+        for i in 0..n {
+            let mut vi = v[i];
+            if self.is_bubble(i) {
+                let (mut sum, mut total) = (Vector::<D>::zeros(), 0.0);
+                for &j in self.gfd.neighbours(i) {
+                    let j = j as usize;
+                    if liquid(j) {
+                        let w = weight::wendland::<D>((p[j] - p[i]).norm(), h);
+                        sum += v[j] * w;
+                        total += w;
+                    }
+                }
+                if total > 0.0 {
+                    vi = sum / total;
+                }
+            }
+            self.work.shift[i] = vi;
+        }
+        let carried = &self.work.shift[..n];
+        self.particles.velocity_mut().copy_from_slice(carried);
     }
 
     /// See [`StepSettings::gas_speed_limit`]; returns the number of gas particles slowed.
@@ -2015,6 +2084,7 @@ impl<'a, const D: usize, S: LinearSolver> Simulation<'a, D, S> {
             if !self.is_fragment(i, few)
                 && (sh.gas || !self.is_gas(i))
                 && (!one_way || !self.is_droplet(i))
+                && !self.is_bubble(i)
             {
                 let grad = self.work.shift[i];
                 let mut shift = -grad * (sh.coefficient * h * vi.norm() * dt);
@@ -2112,11 +2182,19 @@ impl<'a, const D: usize, S: LinearSolver> Simulation<'a, D, S> {
         self.particles.flags()[i].contains(ParticleFlags::DROPLET)
     }
 
-    /// Flag the droplets of [`StepSettings::droplet_below`] on the neighbour lists just
-    /// searched: liquid particles with fewer neighbours of their own phase than that (their own
-    /// images not counted; every neighbour within the support, whatever the stencils keep).
+    /// See [`StepSettings::bubble_below`]: flag set by [`Self::mark_droplets`].
+    fn is_bubble(&self, i: usize) -> bool {
+        self.particles.flags()[i].contains(ParticleFlags::BUBBLE)
+    }
+
+    /// Flag the droplets of [`StepSettings::droplet_below`] and the bubbles of
+    /// [`StepSettings::bubble_below`] on the neighbour lists just searched: liquid (gas)
+    /// particles with fewer neighbours of their own phase than that (their own images not
+    /// counted; every neighbour within the support, whatever the stencils keep).
     fn mark_droplets(&mut self) {
         let few = self.settings.droplet_below;
+        let few_gas = self.settings.bubble_below;
+        self.bubbles = 0;
         let n = self.particles.len();
         // A one-way droplet that another phase has come closer to than the collision distance
         // stays one until that particle has gone: rejoining the liquid would put the pair into
@@ -2130,24 +2208,43 @@ impl<'a, const D: usize, S: LinearSolver> Simulation<'a, D, S> {
                     phase[j as usize] != phase[i] && (p[j as usize] - p[i]).norm() < close
                 })
             };
-            let droplet = few > 0
-                && !self.is_gas(i)
-                && (overlapped || {
-                    let phase = self.particles.phase_all();
-                    let own = self
-                        .gfd
-                        .neighbours(i)
-                        .iter()
-                        .map(|&j| j as usize)
-                        .filter(|&j| {
-                            phase[j] == phase[i]
-                                && (j < n || self.particles.ghost_owner(j - n) != i)
-                        })
-                        .count();
-                    own < few
-                });
+            let droplet =
+                few > 0 && !self.is_gas(i) && (overlapped || self.own_phase_neighbours(i) < few);
             self.particles.fields_mut().flags[i].set(ParticleFlags::DROPLET, droplet);
+            let bubble = few_gas > 0 && self.is_gas(i) && self.own_phase_neighbours(i) < few_gas;
+            self.bubbles += usize::from(bubble);
+            self.particles.fields_mut().flags[i].set(ParticleFlags::BUBBLE, bubble);
         }
+    }
+
+    /// The Wendland-weighted mean rest density of `i`'s liquid neighbours (images included),
+    /// if it has any.
+    fn surrounding_liquid_density(&self, i: usize) -> Option<f64> {
+        let h = 0.5 * self.settings.gfd.support;
+        let (p, phase) = (self.particles.position_all(), self.particles.phase_all());
+        let rho0 = self.particles.rest_density_all();
+        let (mut sum, mut total) = (0.0, 0.0);
+        for &j in self.gfd.neighbours(i) {
+            let j = j as usize;
+            if self.settings.phases[phase[j].0 as usize].model == PhaseModel::Incompressible {
+                let w = weight::wendland::<D>((p[j] - p[i]).norm(), h);
+                sum += rho0[j] * w;
+                total += w;
+            }
+        }
+        (total > 0.0).then(|| sum / total)
+    }
+
+    /// Neighbours of `i`'s own phase within the support, `i`'s own images not counted.
+    fn own_phase_neighbours(&self, i: usize) -> usize {
+        let n = self.particles.len();
+        let phase = self.particles.phase_all();
+        self.gfd
+            .neighbours(i)
+            .iter()
+            .map(|&j| j as usize)
+            .filter(|&j| phase[j] == phase[i] && (j < n || self.particles.ghost_owner(j - n) != i))
+            .count()
     }
 
     /// With [`StepSettings::droplet_one_way`], whether `i` and `j` are a droplet (or its image)

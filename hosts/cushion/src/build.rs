@@ -135,6 +135,9 @@ pub fn settings<const D: usize>(scene: &Scene) -> StepSettings<D> {
     if let Some(k) = n.droplet_below {
         s.droplet_below = k;
     }
+    if let Some(k) = n.bubble_below {
+        s.bubble_below = k;
+    }
     if let Some(w) = n.droplet_one_way {
         s.droplet_one_way = w;
     }

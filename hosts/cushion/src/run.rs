@@ -590,6 +590,10 @@ struct Summary<'a> {
     /// step, when it is set.
     #[serde(skip_serializing_if = "Option::is_none")]
     droplets: Option<PerStep>,
+    /// Gas particles carried by the liquid as bubbles (`numerics.bubble_below`), per step,
+    /// when it is set.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    bubbles: Option<PerStep>,
     /// Gas particles slowed to `numerics.gas_speed_limit`, when it is set.
     #[serde(skip_serializing_if = "Option::is_none")]
     gas_speed_limited: Option<SpeedLimited>,
@@ -771,6 +775,7 @@ struct Totals {
     max_eos_gap: f64,
     mps_rows: PerStepCount,
     droplets: PerStepCount,
+    bubbles: PerStepCount,
     limited: u64,
     limited_steps: u64,
     first_limited: Option<f64>,
@@ -798,6 +803,7 @@ impl Totals {
         self.max_eos_gap = self.max_eos_gap.max(r.max_eos_gap);
         self.mps_rows.add(r.replaced_rows);
         self.droplets.add(r.droplets);
+        self.bubbles.add(r.bubbles);
         if r.speed_limited > 0 {
             self.limited += r.speed_limited as u64;
             self.limited_steps += 1;
@@ -1320,6 +1326,7 @@ fn drive<const D: usize, S: LinearSolver, B: Boundary<D>>(
         largest_speed_m_per_s: totals.max_speed,
         largest_eos_gap: totals.max_eos_gap,
         droplets: (sim.settings().droplet_below > 0).then(|| totals.droplets.per_step(steps)),
+        bubbles: (sim.settings().bubble_below > 0).then(|| totals.bubbles.per_step(steps)),
         gas_speed_limited: sim.settings().gas_speed_limit.map(|limit| SpeedLimited {
             limit_m_per_s: limit,
             particle_steps: totals.limited,

@@ -695,6 +695,10 @@ pub struct Numerics {
     /// `StepSettings::droplet_below`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub droplet_below: Option<usize>,
+    /// A gas particle with fewer neighbours of its own phase than this is a bubble, carried by
+    /// the liquid around it (default 0, off; see `StepSettings::bubble_below`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub bubble_below: Option<usize>,
     /// Droplets are carried by the gas around them but do not displace it (default false; see
     /// `StepSettings::droplet_one_way`). Needs `droplet_below`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -1484,6 +1488,11 @@ impl Scene {
             && k > 64
         {
             e.add("numerics.droplet_below", k, "must be in 0..=64 neighbours");
+        }
+        if let Some(k) = n.bubble_below
+            && k > 64
+        {
+            e.add("numerics.bubble_below", k, "must be in 0..=64 neighbours");
         }
         if n.droplet_one_way == Some(true) && n.droplet_below.unwrap_or(0) == 0 {
             e.add(

@@ -670,3 +670,43 @@ fn a_cavity_in_sealed_water_takes_the_airs_pressure_and_closes() {
     );
     assert!(open.iter().all(|p| *p == 0.0), "{open:?}");
 }
+
+/// `numerics.bubble_below`: one air particle in still water (docs/reproducers/bubble-in-water.toml)
+/// is a bubble, counted every step: it stays where it is at the water's hydrostatic pressure
+/// (ρ g h to its depth under the top row, within 1 %) and the water stays at rest for 0.5 s.
+/// As a gas particle (the rule off) it rises and the run blows up.
+#[test]
+fn a_bubble_moves_with_the_water_at_the_waters_pressure() {
+    let scene = reproducer("bubble-in-water.toml");
+    let scene = scene.to_str().expect("path");
+    let (out, _, summary) =
+        run_completed(scene, "interface_bubble_3", &["numerics.bubble_below=3"]);
+    assert_eq!(summary["bubbles"]["mean_per_step"].as_f64(), Some(1.0));
+    let arrays = last_frame(&out, &["pressure", "phase", "velocity", "position"]);
+    let (pressure, phase, velocity, points) = (&arrays[0], &arrays[1], &arrays[2], &arrays[3]);
+    let k = phase.iter().position(|&ph| ph != 0.0).expect("the bubble");
+    let (x, y) = (points[3 * k], points[3 * k + 1]);
+    // The top row of water at 0.145 m, the bubble set at 0.055 m.
+    let hydrostatic = 1000.0 * 9.81 * (0.145 - y);
+    let fastest = (0..phase.len())
+        .map(|j| velocity[3 * j].hypot(velocity[3 * j + 1]))
+        .fold(0.0, f64::max);
+    println!(
+        "bubble at ({x:.4}, {y:.4}) m: {:.1} Pa against ρ g h = {hydrostatic:.1} Pa; fastest {fastest:.2e} m/s",
+        pressure[k]
+    );
+    assert!(
+        (x - 0.105).abs() < 1e-3 && (y - 0.055).abs() < 1e-3,
+        "the bubble moved"
+    );
+    assert!(
+        (pressure[k] - hydrostatic).abs() < 0.01 * hydrostatic,
+        "bubble pressure {} Pa against {hydrostatic} Pa",
+        pressure[k]
+    );
+    assert!(fastest < 1e-3, "the water moves at {fastest} m/s");
+    let off = scratch("interface_bubble_0");
+    let (_, summary) = common::run_scene(scene, &off, &["numerics.bubble_below=0"]);
+    println!("without the rule: {}", summary["status"]);
+    assert_eq!(summary["status"], "failed", "the gas particle in water ran");
+}
