@@ -23,9 +23,10 @@ pub const MAX_SURFACE_REGIONS: usize = 8;
 /// closed tank whose air is below atmospheric (flow separating at a corner) then holds a
 /// pressure above its surroundings and is pushed open, step after step. `regions` says where
 /// the atmosphere is: a flagged particle outside all of them is also flagged
-/// [`ParticleFlags::CAVITY`] and takes the gas's mean pressure instead where that is below
-/// atmospheric (above it, the cavity stays at atmospheric: a void held above the water round it
-/// is inflated as well).
+/// [`ParticleFlags::CAVITY`] and takes, instead, the pressure of the gas among its neighbours
+/// if it faces the gas (an opening at the interface is the gas's), else the gas's mean pressure
+/// where that is below atmospheric (above it, the cavity stays at atmospheric: a void held
+/// above the water round it is inflated as well).
 #[derive(Clone, Debug, PartialEq)]
 pub struct ArcFreeSurface {
     /// R in units of L0 (method notes: any R in ≈ [0.75, 1.2] L0 classifies a lattice; 1.0).

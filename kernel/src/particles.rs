@@ -29,10 +29,11 @@ impl ParticleFlags {
     /// `StepSettings::droplet_below`, set at each step's stencils.
     pub const DROPLET: ParticleFlags = ParticleFlags(2);
     /// With [`ParticleFlags::FREE_SURFACE`]: the particle bounds a cavity inside a sealed
-    /// container rather than the atmosphere, and its Dirichlet pressure is the gas's mean gauge
-    /// pressure of the last step (the pressure over the liquid it is in) where that is below
-    /// atmospheric, else 0: a void inside the liquid held above the liquid round it is pushed
-    /// open. Set by the surface plugin (`ArcFreeSurface::regions`).
+    /// container rather than the atmosphere. Its Dirichlet pressure (last step's pressures): the
+    /// mean of its gas neighbours' if it has any (it faces the gas, and the void is the gas's);
+    /// else the gas's mean gauge pressure (the pressure over the liquid it is in) where that is
+    /// below atmospheric, else 0: a void inside the liquid held above the liquid round it is
+    /// pushed open. Set by the surface plugin (`ArcFreeSurface::regions`).
     pub const CAVITY: ParticleFlags = ParticleFlags(4);
     /// A bubble: a gas particle with fewer neighbours of its own phase than
     /// `StepSettings::bubble_below`, set at each step's stencils.

@@ -1414,7 +1414,7 @@ impl<'a, const D: usize, S: LinearSolver> Simulation<'a, D, S> {
             if dirichlet {
                 rhs_i = 0.0;
                 if surface && self.particles.flags()[i].contains(ParticleFlags::CAVITY) {
-                    rhs_i = cavity_pressure;
+                    rhs_i = self.gas_pressure_around(i).unwrap_or(cavity_pressure);
                 }
                 if !surface {
                     isolated += 1;
@@ -1430,7 +1430,8 @@ impl<'a, const D: usize, S: LinearSolver> Simulation<'a, D, S> {
         Ok((isolated, density_error))
     }
 
-    /// The Dirichlet pressure of a cavity's surface ([`ParticleFlags::CAVITY`]): the mean gauge
+    /// The Dirichlet pressure of a cavity's surface ([`ParticleFlags::CAVITY`]) that faces no
+    /// gas (see [`Self::gas_pressure_around`] for one that does): the mean gauge
     /// pressure of the gas particles at the last step where that is below atmospheric, else
     /// atmospheric (0 without gas or without a cavity; no pass at all without the free surface,
     /// one over the flags without a cavity).
@@ -1464,6 +1465,29 @@ impl<'a, const D: usize, S: LinearSolver> Simulation<'a, D, S> {
         } else {
             (sum / count as f64).min(0.0)
         }
+    }
+
+    /// The Wendland-weighted mean gauge pressure (at the last step) of `i`'s gas neighbours,
+    /// bubbles left out and images included, if it has any: the Dirichlet pressure of a cavity's
+    /// rim particle that faces the gas, whose void is then the gas's (an opening in the gas's
+    /// particles at the interface, not a void in the liquid). An image reads its owner's. Held at atmospheric instead while
+    /// the sealed sloshing tank's pocket was at +1.3 … +4.7 kPa, 1–9 such particles a step at
+    /// the pocket's interface made a pressure step of that size across one spacing, which drew
+    /// the air into the water until the run blew up (L0 = 0.01, 6.60 → 6.67 s).
+    fn gas_pressure_around(&self, i: usize) -> Option<f64> {
+        let h = 0.5 * self.settings.gfd.support;
+        let (x, p) = (self.particles.position_all(), self.particles.pressure());
+        let (mut sum, mut total) = (0.0, 0.0);
+        for &j in self.gfd.neighbours(i) {
+            let j = j as usize;
+            let o = self.particles.owner(j);
+            if self.is_gas(o) && !self.is_bubble(o) {
+                let w = weight::wendland::<D>((x[j] - x[i]).norm(), h);
+                sum += p[o] * w;
+                total += w;
+            }
+        }
+        (total > 0.0).then(|| sum / total)
     }
 
     /// See [`StepSettings::density_filter`]: replace ρ* of every incompressible, non-surface

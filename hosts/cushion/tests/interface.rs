@@ -619,6 +619,53 @@ fn a_cavity_under_air_above_atmospheric_is_held_at_atmospheric_and_closes() {
     assert!(closed.is_empty(), "the cavity is still open: {closed:?}");
 }
 
+/// `[free_surface] regions` with the air above atmospheric and a gap of one row between the water
+/// and the air (the reproducer's water 1 cm lower): the water's top row is on the surface, faces
+/// the air, and takes the air's pressure around it (the last step's; at 0.005 s 270 Pa under
+/// air at 312 Pa), while the hole's rim, facing only water, stays at atmospheric. Held at
+/// atmospheric, such a rim at the sealed sloshing tank's interface made a step of the pocket's
+/// +1.3 … +4.7 kPa across one spacing and drew the air into the water.
+#[test]
+fn a_rim_facing_the_air_takes_the_airs_pressure() {
+    let scene = reproducer("sealed-cavity.toml");
+    let gas = "phases.1.gas={ index = 1.4, reference_pressure = 111325.0 }";
+    let sets = [
+        "end_time=0.005",
+        "output.frame_every=0.005",
+        gas,
+        "fluid.3.max=[0.2,0.14]",
+    ];
+    let (out, _, _) = run_completed(scene.to_str().expect("path"), "interface_rim_gap", &sets);
+    let arrays = last_frame(&out, &["pressure", "free_surface", "position"]);
+    let (p, fs, x) = (&arrays[0], &arrays[1], &arrays[2]);
+    let air = cavity_rim(&out, true).1;
+    let rim = |top: bool| -> Vec<f64> {
+        (0..p.len())
+            .filter(|&k| fs[k] != 0.0 && (x[3 * k + 1] > 0.12) == top)
+            .map(|k| p[k])
+            .collect()
+    };
+    let (facing_air, hole) = (rim(true), rim(false));
+    println!(
+        "air {air:.1} Pa; top rim {} particles at {:.1}..{:.1} Pa; hole rim {} at {hole:?}",
+        facing_air.len(),
+        facing_air.iter().copied().fold(f64::MAX, f64::min),
+        facing_air.iter().copied().fold(f64::MIN, f64::max),
+        hole.len()
+    );
+    assert!(air > 100.0, "air {air} Pa");
+    assert_eq!(
+        facing_air.len(),
+        20,
+        "the top row (20 particles) is the rim"
+    );
+    for q in &facing_air {
+        assert!((q / air - 1.0).abs() < 0.15, "rim {q} Pa, air {air} Pa");
+    }
+    assert_eq!(hole.len(), 16);
+    assert!(hole.iter().all(|q| *q == 0.0), "{hole:?}");
+}
+
 /// `[free_surface] regions`: a hole in sealed water under air 10 kPa below atmospheric
 /// (docs/reproducers/sealed-cavity.toml). With the atmosphere outside the box the hole's rim
 /// bounds a cavity and takes the air's mean pressure (within 5 % at 0.04 s), and the hole
