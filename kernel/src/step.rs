@@ -821,10 +821,12 @@ impl<'a, const D: usize, S: LinearSolver> Simulation<'a, D, S> {
             None
         };
         let models = &self.settings.phases;
+        let bubbles = self.settings.bubble_below > 0;
         for &j in self.gfd.neighbours(i) {
             let j = j as usize;
             // A liquid counts a bubble in it as its own (the bubble fills its volume).
-            let bubble_in_liquid = kernel == DensityKernel::Sharp
+            let bubble_in_liquid = bubbles
+                && kernel == DensityKernel::Sharp
                 && self.particles.flags()[self.particles.owner(j)].contains(ParticleFlags::BUBBLE);
             if own_phase && phase[j] != phase[i] && !bubble_in_liquid
                 || kernel == DensityKernel::W2 && self.one_way_pair(i, j)
