@@ -2236,10 +2236,11 @@ impl<'a, const D: usize, S: LinearSolver> Simulation<'a, D, S> {
             };
             let droplet =
                 few > 0 && !self.is_gas(i) && (overlapped || self.own_phase_neighbours(i) < few);
-            self.particles.fields_mut().flags[i].set(ParticleFlags::DROPLET, droplet);
             let bubble = few_gas > 0 && self.is_gas(i) && self.own_phase_neighbours(i) < few_gas;
             self.bubbles += usize::from(bubble);
-            self.particles.fields_mut().flags[i].set(ParticleFlags::BUBBLE, bubble);
+            let flags = &mut self.particles.fields_mut().flags[i];
+            flags.set(ParticleFlags::DROPLET, droplet);
+            flags.set(ParticleFlags::BUBBLE, bubble);
         }
     }
 
