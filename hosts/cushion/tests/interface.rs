@@ -6,8 +6,9 @@
 //! issue's note: the water's volume grows (≈ 1.7 % at 2 s) and the air, squeezed by it, reads
 //! several kPa above its initial pressure. Also: the gas speed limit (`numerics.gas_speed_limit`)
 //! acts on gas particles only and is counted, gas velocity smoothing (`numerics.gas_smoothing`)
-//! changes only the gas's velocities, and a lone drop (`numerics.droplet_below`) takes
-//! the air's pressure.
+//! changes only the gas's velocities, a lone drop (`numerics.droplet_below`) takes
+//! the air's pressure and a lone air particle in water (`numerics.bubble_below`) the water's,
+//! and a cavity's rim (`[free_surface] regions`) takes the pressure the rules give it.
 
 mod common;
 
