@@ -282,6 +282,16 @@ pub struct StepSettings<const D: usize> {
     /// With [`PpeSource::Mixed`], the α of the gas rows' pull toward the kernel-sum density
     /// (`None`: the source's own α).
     pub gas_alpha: Option<f64>,
+    /// Relaxation time τ (s) of the density term of [`PpeSource::Mixed`] and
+    /// [`PpeSource::RelaxedDensity`]: each step's α is `min(Δt/τ, 1)` instead of the source's
+    /// fixed α (for the gas rows' pull as well; not with [`gas_alpha`](Self::gas_alpha)). A fixed
+    /// α corrects that share of the density error per step, so the error relaxes at α/Δt per
+    /// second: halving the step doubles the rate, and with it the growth of the density term's
+    /// wall instability (∝ α/Δt, see [`density_filter`](Self::density_filter)); a
+    /// Courant-limited step shrinks exactly when the flow is most violent. With τ the rate is
+    /// 1/τ whatever the step; τ = Δt/α gives the fixed α's rows at the step Δt. `None` (the
+    /// default): the fixed α.
+    pub relaxation_time: Option<f64>,
     /// With [`PpeSource::Mixed`], compare the kernel sum ρ* (taken at the predicted positions
     /// r*) with the state carried to r* by the same velocity, `ρ (1 − Δt ∇·v*)`, instead of
     /// with the state at the start of the step. The plain form also counts the step's own
@@ -491,6 +501,7 @@ impl<const D: usize> StepSettings<D> {
             gas_density: DensityEstimate::Calibrated,
             phase_density: PhaseDensity::OwnPhaseLiquids,
             gas_alpha: None,
+            relaxation_time: None,
             predicted_pull: false,
             pressure_theta: 1.0,
             cross_phase_radius: Some(1.5),
@@ -558,6 +569,28 @@ impl<const D: usize> StepSettings<D> {
                 return bad("source.alpha", alpha, "a value in (0, 2]");
             }
             _ => {}
+        }
+        if let Some(tau) = self.relaxation_time {
+            if !(tau.is_finite() && tau > 0.0) {
+                return bad("relaxation_time", tau, "a finite time > 0");
+            }
+            if !matches!(
+                self.source,
+                PpeSource::Mixed { .. } | PpeSource::RelaxedDensity { .. }
+            ) {
+                return bad(
+                    "relaxation_time",
+                    tau,
+                    "unset: only the mixed and relaxed-density sources have a density term",
+                );
+            }
+            if let Some(a) = self.gas_alpha {
+                return bad(
+                    "gas_alpha",
+                    a,
+                    "unset with relaxation_time (it sets the gas's α)",
+                );
+            }
         }
         if self.phases.is_empty() {
             return bad("phases", 0.0, "at least one phase");
@@ -661,5 +694,36 @@ impl<const D: usize> StepSettings<D> {
             return bad("max_speed", self.max_speed, "a finite speed > 0");
         }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The field a settings check names, or `None` when it passes.
+    fn rejected(s: &StepSettings<2>) -> Option<&'static str> {
+        match s.validate() {
+            Ok(()) => None,
+            Err(KernelError::InvalidSetting { field, .. }) => Some(field),
+            Err(e) => panic!("{e:?}"),
+        }
+    }
+
+    #[test]
+    fn a_relaxation_time_needs_a_density_term_and_no_gas_alpha() {
+        let mut s = StepSettings::<2>::water(0.01, Vector::<2>::new(0.0, -9.81), 1e-3);
+        s.relaxation_time = Some(0.05);
+        assert_eq!(rejected(&s), None);
+        for tau in [0.0, -1.0, f64::NAN, f64::INFINITY] {
+            s.relaxation_time = Some(tau);
+            assert_eq!(rejected(&s), Some("relaxation_time"), "τ = {tau}");
+        }
+        s.relaxation_time = Some(0.05);
+        s.source = PpeSource::Divergence;
+        assert_eq!(rejected(&s), Some("relaxation_time"));
+        s.source = PpeSource::Mixed { alpha: 0.01 };
+        s.gas_alpha = Some(0.01);
+        assert_eq!(rejected(&s), Some("gas_alpha"));
     }
 }

@@ -1200,7 +1200,7 @@ impl<'a, const D: usize, S: LinearSolver> Simulation<'a, D, S> {
     ) -> Result<(usize, f64), StepError> {
         let n = self.particles.len();
         let total = self.particles.total();
-        let source = self.settings.source;
+        let source = self.step_source(dt);
         // Density used in ρ̄_ij: the reference density for incompressible phases.
         for k in 0..total {
             self.work.density[k] = self.particles.rest_density_all()[k];
@@ -1599,6 +1599,20 @@ impl<'a, const D: usize, S: LinearSolver> Simulation<'a, D, S> {
         }
     }
 
+    /// The source of this step's rows: the settings' own, with the density term's α set to
+    /// `min(Δt/τ, 1)` under [`StepSettings::relaxation_time`].
+    fn step_source(&self, dt: f64) -> PpeSource {
+        match (self.settings.source, self.settings.relaxation_time) {
+            (PpeSource::Mixed { .. }, Some(tau)) => PpeSource::Mixed {
+                alpha: (dt / tau).min(1.0),
+            },
+            (PpeSource::RelaxedDensity { .. }, Some(tau)) => PpeSource::RelaxedDensity {
+                alpha: (dt / tau).min(1.0),
+            },
+            (source, _) => source,
+        }
+    }
+
     /// Whether particle `i` belongs to a compressible phase.
     fn is_gas(&self, i: usize) -> bool {
         is_gas_phase(self.settings.phase(self.particles.phase()[i]))
@@ -1732,7 +1746,7 @@ impl<'a, const D: usize, S: LinearSolver> Simulation<'a, D, S> {
                 slope * inv_dt2 / rho_star,                            // Eq. 24
             ),
             PpeSource::Divergence | PpeSource::Mixed { .. } => {
-                let alpha = match (self.settings.source, self.settings.gas_alpha) {
+                let alpha = match (self.step_source(dt), self.settings.gas_alpha) {
                     (PpeSource::Mixed { .. }, Some(a)) => a,
                     (PpeSource::Mixed { alpha }, None) => alpha,
                     _ => 0.0,

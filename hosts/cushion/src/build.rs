@@ -101,6 +101,7 @@ pub fn settings<const D: usize>(scene: &Scene) -> StepSettings<D> {
         };
     }
     s.gas_alpha = n.gas_alpha;
+    s.relaxation_time = n.relaxation_time;
     if let Some(t) = n.pressure_theta {
         s.pressure_theta = t;
     }

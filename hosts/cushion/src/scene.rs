@@ -620,6 +620,11 @@ pub struct Numerics {
     /// α of the gas rows' pull toward the kernel-sum density (default: `alpha`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub gas_alpha: Option<f64>,
+    /// Relaxation time τ (s) of the `mixed` and `relaxed-density` sources' density term: each
+    /// step's α is Δt/τ (at most 1), for the gas rows' pull too, instead of the fixed `alpha`
+    /// (`StepSettings::relaxation_time`; not with `gas_alpha`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub relaxation_time: Option<f64>,
     /// EOS closure of the gas rows: `tangent` (default) or `linearised` (the paper's Eq. 21).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub closure: Option<ClosureKind>,
@@ -1468,6 +1473,26 @@ impl Scene {
                 e.add(name, a, "must be in [0, 1]");
             }
         }
+        if let Some(tau) = n.relaxation_time {
+            e.positive("numerics.relaxation_time", tau);
+            if matches!(
+                n.source,
+                Some(SourceKind::Divergence) | Some(SourceKind::Density)
+            ) {
+                e.add(
+                    "numerics.relaxation_time",
+                    tau,
+                    "needs the mixed or relaxed-density source (the others have no α)",
+                );
+            }
+            if let Some(a) = n.gas_alpha {
+                e.add(
+                    "numerics.gas_alpha",
+                    a,
+                    "must be unset with numerics.relaxation_time (it sets the gas rows' α)",
+                );
+            }
+        }
         if let Some(t) = n.pressure_theta
             && !(t > 0.0 && t <= 1.0)
         {
@@ -1826,6 +1851,42 @@ mod tests {
                 .iter()
                 .find(|e| e.field == "numerics.closed_gas_volume");
             assert_eq!(named.is_some(), bad, "{scene} {sets:?}: {errors:?}");
+        }
+    }
+
+    #[test]
+    fn a_relaxation_time_is_positive_and_alone_with_a_density_term() {
+        let text = crate::builtin::get("two-layer-box").expect("built-in").text;
+        for (sets, bad) in [
+            (vec!["numerics.relaxation_time=0.05"], None),
+            (
+                vec!["numerics.relaxation_time=0"],
+                Some("numerics.relaxation_time"),
+            ),
+            (
+                vec!["numerics.relaxation_time=-1"],
+                Some("numerics.relaxation_time"),
+            ),
+            (
+                vec![
+                    "numerics.relaxation_time=0.05",
+                    r#"numerics.source="divergence""#,
+                ],
+                Some("numerics.relaxation_time"),
+            ),
+            (
+                vec!["numerics.relaxation_time=0.05", "numerics.gas_alpha=0.01"],
+                Some("numerics.gas_alpha"),
+            ),
+        ] {
+            let sets: Vec<String> = sets.into_iter().map(String::from).collect();
+            let s = Scene::parse_with(text, &sets).expect("parses");
+            let errors = s.validate();
+            let named: Vec<_> = errors.iter().map(|e| e.field.as_str()).collect();
+            match bad {
+                None => assert!(errors.is_empty(), "{sets:?}: {errors:?}"),
+                Some(f) => assert!(named.contains(&f), "{sets:?}: {errors:?}"),
+            }
         }
     }
 

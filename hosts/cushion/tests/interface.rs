@@ -165,6 +165,46 @@ fn gas_smoothing_changes_only_the_gas_and_evens_it() {
     assert!(rms[1] < rms[0], "{rms:?}");
 }
 
+/// `numerics.relaxation_time` sets each step's α to Δt/τ: with τ = 0.1 s, 3 ms of the
+/// collapsing step (water and air, mixed source, the gas rows' pull included) at Δt = 1 ms give
+/// the fixed α = 0.01's particles bit for bit, and at Δt = 0.5 ms α = 0.005's, not 0.01's.
+#[test]
+fn the_relaxation_time_sets_alpha_by_the_step() {
+    let scene = reproducer("two-layer-step.toml");
+    let run = |tag: &str, dt: &str, extra: &str| {
+        let sets = [
+            r#"effects=["gravity","viscosity","second-phase","compressibility"]"#.to_string(),
+            format!(r#"time_step={{rule="fixed",dt={dt}}}"#),
+            "end_time=3e-3".to_string(),
+            "output.frame_every=3e-3".to_string(),
+            extra.to_string(),
+        ];
+        let sets: Vec<&str> = sets.iter().map(String::as_str).collect();
+        let (out, _, _) = run_completed(scene.to_str().expect("path"), tag, &sets);
+        last_frame(&out, &["velocity", "position", "pressure"])
+    };
+    let tau = "numerics.relaxation_time=0.1";
+    let (tau_half, fixed_half) = (
+        run("interface_tau_half", "5e-4", tau),
+        run("interface_alpha_half", "5e-4", "numerics.alpha=0.005"),
+    );
+    let other = run("interface_alpha_other", "5e-4", "numerics.alpha=0.01");
+    assert_eq!(
+        tau_half, fixed_half,
+        "τ = 0.1 s at Δt = 0.5 ms is α = 0.005"
+    );
+    assert_ne!(tau_half, other, "and not α = 0.01");
+    let (tau_one, fixed_one) = (
+        run("interface_tau_one", "1e-3", tau),
+        run("interface_alpha_one", "1e-3", "numerics.alpha=0.01"),
+    );
+    assert_eq!(tau_one, fixed_one, "τ = 0.1 s at Δt = 1 ms is α = 0.01");
+    let moved = tau_half[2].iter().filter(|p| p.abs() > 0.0).count();
+    println!(
+        "relaxation time 0.1 s: the runs at 0.5 ms (α = 0.005) and 1 ms (α = 0.01) match the fixed α bit for bit; {moved} particles with pressure"
+    );
+}
+
 /// `numerics.gas_speed_limit` slows gas particles only, and the summary counts it: the same
 /// reproducer for 0.2 s with a limit (0.4 m/s) below the air's fastest there.
 #[test]
