@@ -1,5 +1,6 @@
 //! `cushion compare RUN… --probe NAME`: one probe's history from several runs on one plot
-//! (1P against 2P, resolutions, schemes), with each run's peak in a window.
+//! (1P against 2P, resolutions, schemes), with each run's peak in a window and each later
+//! run's RMS difference from the first (a convergence study lists the finest run first).
 
 use std::path::{Path, PathBuf};
 
@@ -95,7 +96,68 @@ fn column(run: &Path, probe: &str) -> Result<Column, Failure> {
     Ok((label, unit, rows))
 }
 
-/// Plot the probe of every run; print each run's largest value and its time in the window.
+/// One run's difference from the reference run over the span both cover.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Difference {
+    /// The span compared (s): the window, cut to both runs' samples.
+    pub from: f64,
+    /// See `from`.
+    pub to: f64,
+    /// The reference's samples in the span, where the run is interpolated.
+    pub samples: usize,
+    /// √(mean (run − reference)²) over those samples, in the probe's unit.
+    pub rms: f64,
+    /// √(mean (reference − reference at `from`)²): the reference's RMS swing from its start,
+    /// the scale the difference is judged against (a pressure's hydrostatic part drops out).
+    pub swing: f64,
+}
+
+/// The run's RMS difference from the reference at the reference's sample times within
+/// `[from, to]` and both runs' spans, the run linearly interpolated between its samples (runs
+/// at different resolutions take different steps). `None` where the spans do not overlap.
+/// Both row lists are in increasing time.
+pub fn difference(
+    reference: &[(f64, f64)],
+    run: &[(f64, f64)],
+    from: f64,
+    to: f64,
+) -> Option<Difference> {
+    let (first, last) = (run.first()?.0, run.last()?.0);
+    let lo = from.max(first).max(reference.first()?.0);
+    let hi = to.min(last).min(reference.last()?.0);
+    let span: Vec<(f64, f64)> = reference
+        .iter()
+        .copied()
+        .filter(|(t, _)| (lo..=hi).contains(t))
+        .collect();
+    let start = span.first()?.1;
+    let (mut k, mut sum, mut swing) = (0, 0.0, 0.0);
+    for &(t, r) in &span {
+        while k + 1 < run.len() && run[k + 1].0 < t {
+            k += 1;
+        }
+        let v = match run.get(k + 1) {
+            Some(&(t1, v1)) if t1 > run[k].0 && t >= run[k].0 => {
+                let (t0, v0) = run[k];
+                v0 + (v1 - v0) * (t - t0) / (t1 - t0)
+            }
+            _ => run[k].1,
+        };
+        sum += (v - r) * (v - r);
+        swing += (r - start) * (r - start);
+    }
+    let n = span.len() as f64;
+    Some(Difference {
+        from: span[0].0,
+        to: span[span.len() - 1].0,
+        samples: span.len(),
+        rms: (sum / n).sqrt(),
+        swing: (swing / n).sqrt(),
+    })
+}
+
+/// Plot the probe of every run; print each run's largest value and its time in the window,
+/// and each later run's RMS difference from the first.
 pub fn run(args: &Args) -> Result<(), Failure> {
     if let Some(w) = args.mean
         && !(w.is_finite() && w > 0.0)
@@ -141,6 +203,29 @@ pub fn run(args: &Args) -> Result<(), Failure> {
             None => println!("{label}: no sample in the window"),
         }
     }
+    let (reference, rest) = columns.split_first().expect("at least one run");
+    for (label, _, rows) in rest {
+        match difference(&reference.2, rows, from, to) {
+            Some(d) => println!(
+                "{label}: against the first run, {what} over {:.4}–{:.4} s ({} samples): \
+                 RMS difference {:.4e} {unit}{}",
+                d.from,
+                d.to,
+                d.samples,
+                d.rms,
+                if d.swing > 0.0 {
+                    format!(
+                        ", {:.1} % of the first run's RMS swing from its start ({:.4e} {unit})",
+                        100.0 * d.rms / d.swing,
+                        d.swing
+                    )
+                } else {
+                    String::new()
+                }
+            ),
+            None => println!("{label}: no time in common with the first run"),
+        }
+    }
     let series: Vec<Series<'_>> = columns
         .iter()
         .map(|(label, _, rows)| Series {
@@ -168,4 +253,44 @@ pub fn run(args: &Args) -> Result<(), Failure> {
     )?;
     println!("written: {}", out.display());
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_difference_interpolates_the_run_at_the_references_samples() {
+        // Reference v = t on a 0.01 s grid over 0–1 s; the run v = t + 0.1 on a 0.003 s grid:
+        // linear interpolation is exact, so the difference is 0.1 at every sample.
+        let reference: Vec<_> = (0..=100)
+            .map(|k| (k as f64 * 0.01, k as f64 * 0.01))
+            .collect();
+        let run: Vec<_> = (0..=334)
+            .map(|k| (k as f64 * 0.003, k as f64 * 0.003 + 0.1))
+            .collect();
+        let d = difference(&reference, &run, f64::NEG_INFINITY, f64::INFINITY).expect("overlap");
+        assert_eq!((d.from, d.samples), (0.0, 101));
+        assert!((d.to - 1.0).abs() < 1e-12, "{d:?}");
+        assert!((d.rms - 0.1).abs() < 1e-12, "{d:?}");
+        // The swing from the start: √(mean t²) over the 101 samples.
+        let swing = (reference.iter().map(|(t, _)| t * t).sum::<f64>() / 101.0).sqrt();
+        assert!((d.swing - swing).abs() < 1e-12, "{d:?}");
+    }
+
+    #[test]
+    fn the_difference_covers_only_the_time_both_runs_reached() {
+        let reference: Vec<_> = (0..=100).map(|k| (k as f64 * 0.01, 1.0)).collect();
+        // A run that failed at 0.5 s, 2 above the reference: compared over 0.2–0.5 s.
+        let run: Vec<_> = (0..=50).map(|k| (k as f64 * 0.01, 3.0)).collect();
+        let d = difference(&reference, &run, 0.2, f64::INFINITY).expect("overlap");
+        assert!(
+            (d.from - 0.2).abs() < 1e-12 && (d.to - 0.5).abs() < 1e-12,
+            "{d:?}"
+        );
+        assert_eq!(d.samples, 31);
+        assert_eq!((d.rms, d.swing), (2.0, 0.0));
+        let late: Vec<_> = (0..=10).map(|k| (2.0 + k as f64 * 0.01, 1.0)).collect();
+        assert_eq!(difference(&reference, &late, 0.0, 9.0), None);
+    }
 }

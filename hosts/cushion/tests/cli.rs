@@ -604,6 +604,12 @@ fn compare_overlays_a_probe_of_several_runs() {
         t.contains("coarse: hydrostatic L0 = 0.04 m: largest bottom"),
         "{t}"
     );
+    // The finer run's difference from the first, over the time both cover.
+    assert!(
+        t.contains("fine: hydrostatic L0 = 0.02 m: against the first run, bottom over 0.0"),
+        "{t}"
+    );
+    assert!(t.contains("RMS difference"), "{t}");
     assert_eq!(&std::fs::read(&png).expect("png")[1..4], b"PNG");
     let o = cushion(&[
         "compare",
