@@ -27,6 +27,11 @@ pub struct Args {
     /// history a reader wants to compare.
     #[arg(long)]
     mean: Option<f64>,
+    /// Report each run's strongest oscillation with a frequency in this band (Hz), e.g.
+    /// `--band 3,100`: the probe's samples in the window, less their straight-line fit,
+    /// against sinusoids of frequencies 1/(20 T) apart over the window's length T.
+    #[arg(long, value_delimiter = ',', value_name = "LO,HI")]
+    band: Option<Vec<f64>>,
     /// The PNG to write (default `compare_<probe>.png` in the current folder).
     #[arg(long)]
     out: Option<PathBuf>,
@@ -156,6 +161,92 @@ pub fn difference(
     })
 }
 
+/// A run's strongest oscillation in a frequency band.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Oscillation {
+    /// Frequency (Hz).
+    pub frequency: f64,
+    /// Amplitude of the sinusoid of that frequency fitted to the samples, in the probe's unit.
+    pub amplitude: f64,
+    /// The window's length T (s): frequencies closer than 1/T are not told apart.
+    pub length: f64,
+}
+
+/// The strongest oscillation of the rows in `[from, to]` with a frequency in `[lo, hi]` Hz.
+/// The samples, less their least-squares straight line (the slow sloshing under a vibration),
+/// are each weighted by half the time to their neighbours (runs take uneven steps), and
+/// `A(f) = 2 |Σ w_k x_k e^(−2πi f t_k)| / T` is scanned at frequencies 1/(20 T) apart; for a
+/// sinusoid of amplitude a and a whole number of periods in the window, `A = a`. `None` with
+/// fewer than 4 samples in the window.
+pub fn oscillation(
+    rows: &[(f64, f64)],
+    from: f64,
+    to: f64,
+    lo: f64,
+    hi: f64,
+) -> Option<Oscillation> {
+    let window: Vec<(f64, f64)> = rows
+        .iter()
+        .copied()
+        .filter(|(t, _)| (from..=to).contains(t))
+        .collect();
+    if window.len() < 4 {
+        return None;
+    }
+    let n = window.len();
+    let length = window[n - 1].0 - window[0].0;
+    if length <= 0.0 {
+        return None;
+    }
+    // Trapezoid weights and the weighted straight-line fit.
+    let weight = |k: usize| {
+        let before = if k > 0 {
+            window[k].0 - window[k - 1].0
+        } else {
+            0.0
+        };
+        let after = if k + 1 < n {
+            window[k + 1].0 - window[k].0
+        } else {
+            0.0
+        };
+        0.5 * (before + after)
+    };
+    let (mut sw, mut st, mut sv, mut stt, mut stv) = (0.0, 0.0, 0.0, 0.0, 0.0);
+    for (k, &(t, v)) in window.iter().enumerate() {
+        let w = weight(k);
+        sw += w;
+        st += w * t;
+        sv += w * v;
+        stt += w * t * t;
+        stv += w * t * v;
+    }
+    let slope = (sw * stv - st * sv) / (sw * stt - st * st);
+    let intercept = (sv - slope * st) / sw;
+    let step = 1.0 / (20.0 * length);
+    let mut best: Option<Oscillation> = None;
+    let mut f = lo.max(step);
+    while f <= hi {
+        let (mut re, mut im) = (0.0, 0.0);
+        for (k, &(t, v)) in window.iter().enumerate() {
+            let x = weight(k) * (v - intercept - slope * t);
+            let phase = 2.0 * std::f64::consts::PI * f * (t - window[0].0);
+            re += x * phase.cos();
+            im -= x * phase.sin();
+        }
+        let amplitude = 2.0 * re.hypot(im) / length;
+        if best.is_none_or(|b| amplitude > b.amplitude) {
+            best = Some(Oscillation {
+                frequency: f,
+                amplitude,
+                length,
+            });
+        }
+        f += step;
+    }
+    best
+}
+
 /// Plot the probe of every run; print each run's largest value and its time in the window,
 /// and each later run's RMS difference from the first.
 pub fn run(args: &Args) -> Result<(), Failure> {
@@ -201,6 +292,36 @@ pub fn run(args: &Args) -> Result<(), Failure> {
                 rows.len()
             ),
             None => println!("{label}: no sample in the window"),
+        }
+    }
+    if let Some(band) = &args.band {
+        let &[lo, hi] = band.as_slice() else {
+            return Err(Failure::input(format!(
+                "--band {}: the band must be two frequencies in Hz, LO,HI",
+                band.iter()
+                    .map(f64::to_string)
+                    .collect::<Vec<_>>()
+                    .join(",")
+            )));
+        };
+        if !(lo.is_finite() && hi.is_finite() && 0.0 <= lo && lo < hi) {
+            return Err(Failure::input(format!(
+                "--band {lo},{hi}: the band must be two frequencies in Hz, 0 ≤ LO < HI"
+            )));
+        }
+        for (label, _, rows) in &columns {
+            match oscillation(rows, from, to, lo, hi) {
+                Some(o) => println!(
+                    "{label}: strongest oscillation of {what} in {lo}–{hi} Hz: {:.2} Hz, \
+                     amplitude {:.4e} {unit} (over {:.3} s: frequencies closer than {:.2} Hz \
+                     are not told apart)",
+                    o.frequency,
+                    o.amplitude,
+                    o.length,
+                    1.0 / o.length
+                ),
+                None => println!("{label}: fewer than 4 samples in the window"),
+            }
         }
     }
     let (reference, rest) = columns.split_first().expect("at least one run");
@@ -276,6 +397,27 @@ mod tests {
         // The swing from the start: √(mean t²) over the 101 samples.
         let swing = (reference.iter().map(|(t, _)| t * t).sum::<f64>() / 101.0).sqrt();
         assert!((d.swing - swing).abs() < 1e-12, "{d:?}");
+    }
+
+    #[test]
+    fn the_oscillation_finds_a_vibration_on_a_slow_ramp() {
+        // 2 sin(2π 13 t) on a ramp 500 + 300 t, uneven steps near 1 ms, over 0–1 s (13 periods).
+        let mut rows = Vec::new();
+        let mut t = 0.0;
+        let mut k = 0;
+        while t <= 1.0 {
+            let v = 500.0 + 300.0 * t + 2.0 * (2.0 * std::f64::consts::PI * 13.0 * t).sin();
+            rows.push((t, v));
+            t += if k % 3 == 0 { 1.3e-3 } else { 0.8e-3 };
+            k += 1;
+        }
+        let o = oscillation(&rows, 0.0, 1.0, 3.0, 100.0).expect("samples");
+        assert!((o.frequency - 13.0).abs() < 0.1, "{o:?}");
+        assert!((o.amplitude / 2.0 - 1.0).abs() < 0.05, "{o:?}");
+        // A band without it finds only leakage, far below.
+        let o = oscillation(&rows, 0.0, 1.0, 30.0, 100.0).expect("samples");
+        assert!(o.amplitude < 0.1, "{o:?}");
+        assert_eq!(oscillation(&rows[..3], 0.0, 1.0, 3.0, 100.0), None);
     }
 
     #[test]

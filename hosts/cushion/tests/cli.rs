@@ -637,6 +637,37 @@ fn compare_overlays_a_probe_of_several_runs() {
     let t = text(&o);
     assert_eq!(o.status.code(), Some(0), "{t}");
     assert!(t.contains("largest bottom (0.01 s running mean)"), "{t}");
+    // The strongest oscillation in a band, and a bad band named.
+    let o = cushion(&[
+        "compare",
+        dir.join("fine").to_str().expect("p"),
+        "--probe",
+        "bottom",
+        "--band",
+        "3,100",
+        "--out",
+        png.to_str().expect("p"),
+    ]);
+    let t = text(&o);
+    assert_eq!(o.status.code(), Some(0), "{t}");
+    assert!(
+        t.contains("strongest oscillation of bottom in 3–100 Hz: "),
+        "{t}"
+    );
+    let o = cushion(&[
+        "compare",
+        dir.join("fine").to_str().expect("p"),
+        "--probe",
+        "bottom",
+        "--band",
+        "5,1",
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        text(&o).contains("--band 5,1: the band must be"),
+        "{}",
+        text(&o)
+    );
     let o = cushion(&[
         "compare",
         dir.join("fine").to_str().expect("p"),
