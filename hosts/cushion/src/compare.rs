@@ -367,7 +367,11 @@ pub fn run(args: &Args) -> Result<(), Failure> {
     }
     plot::lines_only(
         &out,
-        &format!("{what} in {} runs", columns.len()),
+        &format!(
+            "{what} in {} run{}",
+            columns.len(),
+            if columns.len() == 1 { "" } else { "s" }
+        ),
         "t (s)",
         &format!("{} ({unit})", args.probe),
         &series,
