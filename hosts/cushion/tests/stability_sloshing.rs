@@ -29,7 +29,7 @@
 mod sim;
 
 use cushion::builtin;
-use cushion::scene::Effect;
+use cushion::scene::{Effect, Scene};
 use cushion_cases::stability::{Watch, assert_stable};
 use cushion_kernel::Vector;
 use cushion_kernel::particles::{Particles, PhaseId};
@@ -71,18 +71,24 @@ fn pocket(p: &Particles<'_, 2>, n: f64, l0: f64) -> (f64, f64) {
     (sim::mean_pressure(p, PhaseId(1)), law)
 }
 
-#[test]
-fn the_sealed_sloshing_tank_through_the_first_impact() {
-    let end = 3.5;
+/// The built-in `sloshing-air` at L0 = 0.01 m to `end`, and its air's polytropic index.
+fn sealed_tank(end: f64) -> (Scene, f64) {
     let overrides = ["spacing=0.01".to_string(), format!("end_time={end}")];
     let scene =
         builtin::parse(builtin::get("sloshing-air").expect("built-in"), &overrides).expect("scene");
-    let l0 = scene.spacing;
     let n = scene.phases[1]
         .gas
         .as_ref()
         .expect("the air is a gas")
         .index;
+    (scene, n)
+}
+
+#[test]
+fn the_sealed_sloshing_tank_through_the_first_impact() {
+    let end = 3.5;
+    let (scene, n) = sealed_tank(end);
+    let l0 = scene.spacing;
     let (mut sim, mut plugins) = sim::simulation_2d(&scene);
     let motion = plugins.2.as_ref().expect("the scene's tank frame").motion;
     let d = &scene.frame.as_ref().expect("a table").direction;
@@ -139,17 +145,10 @@ fn the_sealed_sloshing_tank_through_the_first_impact() {
 #[test]
 fn the_sealed_sloshing_tank_at_rest_stays_at_rest() {
     let end = 6.0;
-    let overrides = ["spacing=0.01".to_string(), format!("end_time={end}")];
-    let mut scene =
-        builtin::parse(builtin::get("sloshing-air").expect("built-in"), &overrides).expect("scene");
+    let (mut scene, n) = sealed_tank(end);
     scene.frame = None;
     scene.effects.retain(|e| *e != Effect::FrameAcceleration);
     let l0 = scene.spacing;
-    let n = scene.phases[1]
-        .gas
-        .as_ref()
-        .expect("the air is a gas")
-        .index;
     let (mut sim, mut plugins) = sim::simulation_2d(&scene);
     let water = PhaseId(0);
     // Made after the first step (see `sim::watch`).
