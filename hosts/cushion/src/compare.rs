@@ -142,7 +142,8 @@ pub fn difference(
             k += 1;
         }
         let v = match run.get(k + 1) {
-            Some(&(t1, v1)) if t1 > run[k].0 && t >= run[k].0 => {
+            // (t ≥ run[k].0 here: the span starts at or after the run's first sample.)
+            Some(&(t1, v1)) if t1 > run[k].0 => {
                 let (t0, v0) = run[k];
                 v0 + (v1 - v0) * (t - t0) / (t1 - t0)
             }
@@ -199,22 +200,23 @@ pub fn oscillation(
         return None;
     }
     // Trapezoid weights and the weighted straight-line fit.
-    let weight = |k: usize| {
-        let before = if k > 0 {
-            window[k].0 - window[k - 1].0
-        } else {
-            0.0
-        };
-        let after = if k + 1 < n {
-            window[k + 1].0 - window[k].0
-        } else {
-            0.0
-        };
-        0.5 * (before + after)
-    };
+    let weights: Vec<f64> = (0..n)
+        .map(|k| {
+            let before = if k > 0 {
+                window[k].0 - window[k - 1].0
+            } else {
+                0.0
+            };
+            let after = if k + 1 < n {
+                window[k + 1].0 - window[k].0
+            } else {
+                0.0
+            };
+            0.5 * (before + after)
+        })
+        .collect();
     let (mut sw, mut st, mut sv, mut stt, mut stv) = (0.0, 0.0, 0.0, 0.0, 0.0);
-    for (k, &(t, v)) in window.iter().enumerate() {
-        let w = weight(k);
+    for (&w, &(t, v)) in weights.iter().zip(&window) {
         sw += w;
         st += w * t;
         sv += w * v;
@@ -223,14 +225,19 @@ pub fn oscillation(
     }
     let slope = (sw * stv - st * sv) / (sw * stt - st * st);
     let intercept = (sv - slope * st) / sw;
+    // The weighted samples less the line, and their times from the window's start.
+    let detrended: Vec<(f64, f64)> = weights
+        .iter()
+        .zip(&window)
+        .map(|(&w, &(t, v))| (t - window[0].0, w * (v - intercept - slope * t)))
+        .collect();
     let step = 1.0 / (20.0 * length);
     let mut best: Option<Oscillation> = None;
     let mut f = lo.max(step);
     while f <= hi {
         let (mut re, mut im) = (0.0, 0.0);
-        for (k, &(t, v)) in window.iter().enumerate() {
-            let x = weight(k) * (v - intercept - slope * t);
-            let phase = 2.0 * std::f64::consts::PI * f * (t - window[0].0);
+        for &(t, x) in &detrended {
+            let phase = 2.0 * std::f64::consts::PI * f * t;
             re += x * phase.cos();
             im -= x * phase.sin();
         }
@@ -257,6 +264,26 @@ pub fn run(args: &Args) -> Result<(), Failure> {
             "--mean {w}: the window must be a positive time in seconds"
         )));
     }
+    let band = match &args.band {
+        None => None,
+        Some(band) => {
+            let &[lo, hi] = band.as_slice() else {
+                return Err(Failure::input(format!(
+                    "--band {}: the band must be two frequencies in Hz, LO,HI",
+                    band.iter()
+                        .map(f64::to_string)
+                        .collect::<Vec<_>>()
+                        .join(",")
+                )));
+            };
+            if !(lo.is_finite() && hi.is_finite() && 0.0 <= lo && lo < hi) {
+                return Err(Failure::input(format!(
+                    "--band {lo},{hi}: the band must be two frequencies in Hz, 0 ≤ LO < HI"
+                )));
+            }
+            Some((lo, hi))
+        }
+    };
     let mut columns = Vec::new();
     for r in &args.runs {
         let (label, unit, rows) = column(r, &args.probe)?;
@@ -294,21 +321,7 @@ pub fn run(args: &Args) -> Result<(), Failure> {
             None => println!("{label}: no sample in the window"),
         }
     }
-    if let Some(band) = &args.band {
-        let &[lo, hi] = band.as_slice() else {
-            return Err(Failure::input(format!(
-                "--band {}: the band must be two frequencies in Hz, LO,HI",
-                band.iter()
-                    .map(f64::to_string)
-                    .collect::<Vec<_>>()
-                    .join(",")
-            )));
-        };
-        if !(lo.is_finite() && hi.is_finite() && 0.0 <= lo && lo < hi) {
-            return Err(Failure::input(format!(
-                "--band {lo},{hi}: the band must be two frequencies in Hz, 0 ≤ LO < HI"
-            )));
-        }
+    if let Some((lo, hi)) = band {
         for (label, _, rows) in &columns {
             match oscillation(rows, from, to, lo, hi) {
                 Some(o) => println!(

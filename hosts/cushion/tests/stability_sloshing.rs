@@ -102,16 +102,19 @@ fn the_sealed_sloshing_tank_through_the_first_impact() {
     let mut watch: Option<Watch<2>> = None;
     let start = std::time::Instant::now();
     let (mut swing, mut work) = ((f64::INFINITY, f64::NEG_INFINITY), 0.0);
+    // The momentum at the step's start: the previous step's end.
+    let mut before = momentum(sim.particles());
     while sim.time() < end - 1e-9 {
         let t = sim.time();
-        let before = momentum(sim.particles());
         sim.step(&mut plugins)
             .unwrap_or_else(|e| panic!("step at t = {t:.4} s: {e}"));
         let dt = sim.time() - t;
         // The frame force −a d per unit mass at the step's middle, as the plugin applies it,
         // on the step's mean momentum.
         let a = motion.kinematics(t + 0.5 * dt).2;
-        let step_work = -a * 0.5 * (before + momentum(sim.particles())) * dt;
+        let after = momentum(sim.particles());
+        let step_work = -a * 0.5 * (before + after) * dt;
+        before = after;
         work += step_work;
         let (mean, law) = pocket(sim.particles(), n, l0);
         swing = (swing.0.min(mean - P0), swing.1.max(mean - P0));
