@@ -56,6 +56,14 @@ pub struct GfdSettings {
     /// back to first order and the same run fails at 4.60 / 5.74 / 7.45 s (helper session's
     /// measurements; the remaining failures are other mechanisms).
     pub orthant_tolerance: f64,
+    /// Distance (in L0) below which a neighbour's least-squares weight is the weight at this
+    /// distance (default 0: off). The MPS weight `re/r − 1` grows without bound as two
+    /// particles close in, so one near-coincident neighbour takes over the fit and its
+    /// coefficients grow as 1/r: in the water-over-air reproducer a water and an air
+    /// particle 0.01 L0 apart on the floor got gradient weights of 40 /L0, and the pair reached
+    /// 130 m/s in one step. A lattice has no neighbour closer than L0, so its fits are
+    /// unchanged by any floor below 1.
+    pub weight_floor: f64,
     /// Search the neighbours and fit the rows on the threads of the current rayon pool (`std`
     /// feature; without it they run on the calling thread whatever this says). Rows and
     /// coefficients are bit-identical to a serial run. Default false.
@@ -80,6 +88,7 @@ impl GfdSettings {
             min_rcond: 1e-6,
             require_orthants: true,
             orthant_tolerance: 0.5,
+            weight_floor: 0.0,
             parallel: false,
         }
     }
@@ -112,6 +121,13 @@ impl GfdSettings {
                 field: "orthant_tolerance",
                 value: self.orthant_tolerance,
                 expected: "an offset in [0, 1) L0",
+            });
+        }
+        if !(self.weight_floor >= 0.0 && self.weight_floor < 1.0) {
+            return Err(KernelError::InvalidSetting {
+                field: "weight_floor",
+                value: self.weight_floor,
+                expected: "a distance in [0, 1) L0",
             });
         }
         if !(self.min_rcond >= 0.0 && self.min_rcond < 1.0) {
@@ -731,7 +747,15 @@ impl<const D: usize, K: Selection> Fit<'_, D, K> {
             let offset = self.points[j as usize] - self.centre;
             let r = offset.norm();
             let w = if self.keep.keep(self.index, j as usize, r) {
-                s.weight.weight(r, self.re, s.spacing)
+                // Eq. 12's fit weight, held at the floor's value for a neighbour closer than it
+                // (a coincident one still counts nothing).
+                let floor = s.weight_floor * s.spacing;
+                let r_fit = if r > 1e-12 * s.spacing {
+                    r.max(floor)
+                } else {
+                    r
+                };
+                s.weight.weight(r_fit, self.re, s.spacing)
             } else {
                 0.0
             };
@@ -999,12 +1023,63 @@ mod tests {
         assert!((delta - expected).norm() < 1e-9 * expected.norm().max(1.0));
     }
 
+    /// The largest |gradient coefficient| (in 1/L0) of the centre of a lattice with one extra
+    /// point 0.01 L0 from it, and of the plain lattice's centre, with the given weight floor.
+    fn near_neighbour_coefficients(floor: f64) -> (f64, f64) {
+        let l0 = 0.1;
+        let n = 9;
+        let centre = (n / 2) * n + n / 2;
+        let largest = |points: &[Vector<2>]| {
+            let mut settings = GfdSettings::standard::<2>(l0);
+            settings.weight_floor = floor;
+            let domain = Aabb::around(points).unwrap().expanded(l0);
+            let sizes = GfdBuffers::<2>::sizes(&domain, &settings, points.len(), 64).unwrap();
+            let mut owned = Owned::<2>::new(sizes);
+            let mut gfd = GfdOperator::new(domain, settings, owned.buffers()).unwrap();
+            gfd.update(points, points.len()).unwrap();
+            assert_eq!(gfd.stencil_kind(centre), StencilKind::SecondOrder);
+            gfd.gradient_coefficients(centre)
+                .iter()
+                .map(|c| c.norm() * l0)
+                .fold(0.0, f64::max)
+        };
+        let lattice = jittered_lattice::<2>(n, l0, 0.0);
+        let mut crowded = lattice.clone();
+        crowded.push(lattice[centre] + Vector::<2>::new(0.01 * l0, 0.0));
+        (largest(&crowded), largest(&lattice))
+    }
+
+    #[test]
+    fn the_weight_floor_bounds_a_near_neighbour_and_leaves_a_lattice_alone() {
+        let (crowded, lattice) = near_neighbour_coefficients(0.0);
+        let (crowded_floor, lattice_floor) = near_neighbour_coefficients(0.5);
+        std::println!(
+            "largest gradient weight (1/L0): lattice {lattice:.3}, with a point 0.01 L0 away {crowded:.3} (floor 0), {crowded_floor:.3} (floor 0.5)"
+        );
+        // No lattice neighbour is closer than L0: the floor changes nothing there.
+        assert_eq!(lattice, lattice_floor);
+        // Without the floor the point 0.01 L0 away takes over the fit (MPS weight 209 against
+        // 1.1 for the nearest lattice points) and its gradient weight is 56 /L0 (0.36 /L0 on
+        // the lattice); with it its fit weight is 3.2 and the largest gradient weight 0.36 /L0.
+        assert!(crowded > 20.0, "without the floor: {crowded}");
+        assert!(
+            crowded_floor < 2.0 * lattice,
+            "with the floor: {crowded_floor}"
+        );
+    }
+
     #[test]
     fn bad_settings_name_the_field() {
         let mut s = GfdSettings::standard::<2>(0.01);
         s.max_support = 0.5 * s.support;
         match s.validate() {
             Err(KernelError::InvalidSetting { field, .. }) => assert_eq!(field, "max_support"),
+            other => panic!("{other:?}"),
+        }
+        s = GfdSettings::standard::<2>(0.01);
+        s.weight_floor = 1.0;
+        match s.validate() {
+            Err(KernelError::InvalidSetting { field, .. }) => assert_eq!(field, "weight_floor"),
             other => panic!("{other:?}"),
         }
         s = GfdSettings::standard::<2>(f64::NAN);

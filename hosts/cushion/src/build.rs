@@ -151,11 +151,17 @@ pub fn settings<const D: usize>(scene: &Scene) -> StepSettings<D> {
     if let Some(r) = n.retire_outside {
         s.retire_outside = r;
     }
+    if let Some(f) = n.phase_divergence {
+        s.phase_divergence = f;
+    }
     if let Some(f) = n.density_filter {
         s.density_filter = f;
     }
     if let Some(t) = n.orthant_tolerance {
         s.gfd.orthant_tolerance = t;
+    }
+    if let Some(f) = n.weight_floor {
+        s.gfd.weight_floor = f;
     }
     if let Some(t) = n.gas_orthant_tolerance {
         s.gas_orthant_tolerance = Some(t);

@@ -634,6 +634,10 @@ pub struct Numerics {
     /// Shift gas particles too (with the `shifting` effect).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub shift_gas: Option<bool>,
+    /// The PPE source's velocity divergence over neighbours of the particle's own phase only
+    /// (default false; see `StepSettings::phase_divergence`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub phase_divergence: Option<bool>,
     /// Filter the density error of the PPE's density term over the neighbours (default false;
     /// see `StepSettings::density_filter`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -653,6 +657,10 @@ pub struct Numerics {
     /// (default 0.5; see `GfdSettings::orthant_tolerance`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub orthant_tolerance: Option<f64>,
+    /// Distance (L0) below which a GFD neighbour's least-squares weight is held at its value
+    /// there (default 0: off; see `GfdSettings::weight_floor`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub weight_floor: Option<f64>,
     /// The orthant tolerance of gas rows (L0) where it differs from `orthant_tolerance`
     /// (default 1e-9; see `StepSettings::gas_orthant_tolerance`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -1576,11 +1584,12 @@ impl Scene {
         for (name, v) in [
             ("numerics.orthant_tolerance", n.orthant_tolerance),
             ("numerics.gas_orthant_tolerance", n.gas_orthant_tolerance),
+            ("numerics.weight_floor", n.weight_floor),
         ] {
             if let Some(t) = v
                 && !(t.is_finite() && (0.0..1.0).contains(&t))
             {
-                e.add(name, t, "must be an offset in [0, 1) L0");
+                e.add(name, t, "must be a distance in [0, 1) L0");
             }
         }
     }
@@ -1886,6 +1895,30 @@ mod tests {
             match bad {
                 None => assert!(errors.is_empty(), "{sets:?}: {errors:?}"),
                 Some(f) => assert!(named.contains(&f), "{sets:?}: {errors:?}"),
+            }
+        }
+    }
+
+    #[test]
+    fn a_weight_floor_is_a_distance_below_one_spacing() {
+        let text = crate::builtin::get("two-layer-box").expect("built-in").text;
+        for (set, bad) in [
+            ("numerics.weight_floor=0.5", false),
+            ("numerics.weight_floor=0", false),
+            ("numerics.weight_floor=1", true),
+            ("numerics.weight_floor=-0.1", true),
+            ("numerics.weight_floor=nan", true),
+        ] {
+            let s = Scene::parse_with(text, &[set.to_string()]).expect("parses");
+            let errors = s.validate();
+            if bad {
+                let e = errors
+                    .iter()
+                    .find(|e| e.field == "numerics.weight_floor")
+                    .unwrap_or_else(|| panic!("{set}: {errors:?}"));
+                assert!(e.to_string().contains("[0, 1) L0"), "{e}");
+            } else {
+                assert!(errors.is_empty(), "{set}: {errors:?}");
             }
         }
     }
