@@ -25,6 +25,13 @@
 //! on the left wall, P_W3 2.2 kPa at 4.35 s) and 1.80 % by 4.75 s, beyond the issue's 1 % (issue
 //! 8's note); the paper's violent impact at ≈ 6.4 s is not reached in the suite either (the
 //! scene's runs end at 6.19–6.66 s at this resolution). About 1–2 minutes in release.
+//!
+//! The drift is the water's particles spreading, not the estimate: the volume grows (+1.49 %
+//! at 4.5 s), and the mean ρ*/ρ₀ of the particles two neighbour layers from any free surface or
+//! air is 0.9896 then (0.9978 at 2.0 s, 0.9945 at 3.5 s), while disorder alone would raise it
+//! (a lattice jittered by ±0.1 / ±0.2 L0 at the same area per particle reads its MPS number
+//! density +0.83 / +4.5 % high). With the density term's α at 0.05 instead of 0.01 the volume
+//! is +0.79 % at 3.5 s and the run blows up before 4.0 s (session 16).
 
 mod sim;
 
