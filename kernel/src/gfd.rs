@@ -747,7 +747,7 @@ impl<const D: usize, K: Selection> Fit<'_, D, K> {
             let offset = self.points[j as usize] - self.centre;
             let r = offset.norm();
             let w = if self.keep.keep(self.index, j as usize, r) {
-                // Eq. 12's fit weight, held at the floor's value for a neighbour closer than it
+                // The fit weight (method notes §1), held at the floor's value for a neighbour closer than it
                 // (a coincident one still counts nothing).
                 let floor = s.weight_floor * s.spacing;
                 let r_fit = if r > 1e-12 * s.spacing {

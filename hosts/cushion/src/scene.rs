@@ -1589,7 +1589,7 @@ impl Scene {
             if let Some(t) = v
                 && !(t.is_finite() && (0.0..1.0).contains(&t))
             {
-                e.add(name, t, "must be a distance in [0, 1) L0");
+                e.add(name, t, "must be in [0, 1) L0");
             }
         }
     }
