@@ -742,14 +742,14 @@ impl<const D: usize, K: Selection> Fit<'_, D, K> {
             .unwrap_or(s.orthant_tolerance);
         let mut orthants = 0u8;
         let mut used = 0usize;
+        let floor = s.weight_floor * s.spacing;
         // The first pass keeps each neighbour's w² in its Laplacian slot for the second.
         for (&j, w2) in self.row.iter().zip(out.laplacian.iter_mut()) {
             let offset = self.points[j as usize] - self.centre;
             let r = offset.norm();
             let w = if self.keep.keep(self.index, j as usize, r) {
-                // The fit weight (method notes §1), held at the floor's value for a neighbour closer than it
-                // (a coincident one still counts nothing).
-                let floor = s.weight_floor * s.spacing;
+                // The fit weight (method notes §1), held at its value at the floor for a
+                // neighbour closer than that; a coincident one still counts nothing.
                 let r_fit = if r > 1e-12 * s.spacing {
                     r.max(floor)
                 } else {
