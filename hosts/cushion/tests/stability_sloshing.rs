@@ -31,7 +31,13 @@
 //! air is 0.9896 then (0.9978 at 2.0 s, 0.9945 at 3.5 s), while disorder alone would raise it
 //! (a lattice jittered by ±0.1 / ±0.2 L0 at the same area per particle reads its MPS number
 //! density +0.83 / +4.5 % high). With the density term's α at 0.05 instead of 0.01 the volume
-//! is +0.79 % at 3.5 s and the run blows up before 4.0 s (session 16).
+//! is +0.79 % at 3.5 s and the run blows up before 4.0 s (session 16). It is not shifting's
+//! push under the free surface (shifting that layer only along the surface: +3.87 % at
+//! 4.5 s), the position update's time error (the trapezoidal rule: +1.77 %), the no-tension
+//! floor (off: +1.43 %) or the collision guard (it never acts here); halving `max_dt` makes it
+//! +2.04 % and the run blows up at 4.6 s, without `density_filter` it is +3.78 % by 4.25 s, with
+//! α = 0.02 +1.24 %. The bulk thins in the left tank, the channel and the right tank alike
+//! (session 17, issue 8's note).
 
 mod sim;
 
