@@ -611,74 +611,42 @@ fn compare_overlays_a_probe_of_several_runs() {
     );
     assert!(t.contains("RMS difference"), "{t}");
     assert_eq!(&std::fs::read(&png).expect("png")[1..4], b"PNG");
-    let o = cushion(&[
-        "compare",
-        dir.join("fine").to_str().expect("p"),
-        "--probe",
-        "P9",
-    ]);
-    assert_eq!(o.status.code(), Some(2));
-    assert!(
-        text(&o).contains("no probe `P9` (columns: bottom (Pa)"),
-        "{}",
-        text(&o)
+    // The fine run alone, with a probe and more arguments.
+    let fine = dir.join("fine");
+    let fine = fine.to_str().expect("p");
+    let png = png.to_str().expect("p");
+    let compare_fine = |probe: &str, more: &[&str]| {
+        let mut args = vec!["compare", fine, "--probe", probe];
+        args.extend_from_slice(more);
+        cushion(&args)
+    };
+    let refused = |o: &Output, message: &str| {
+        assert_eq!(o.status.code(), Some(2), "{}", text(o));
+        assert!(text(o).contains(message), "{}", text(o));
+    };
+    refused(
+        &compare_fine("P9", &[]),
+        "no probe `P9` (columns: bottom (Pa)",
     );
     // The running mean: plotted and reported, and a bad window is named.
-    let o = cushion(&[
-        "compare",
-        dir.join("fine").to_str().expect("p"),
-        "--probe",
-        "bottom",
-        "--mean",
-        "0.01",
-        "--out",
-        png.to_str().expect("p"),
-    ]);
+    let o = compare_fine("bottom", &["--mean", "0.01", "--out", png]);
     let t = text(&o);
     assert_eq!(o.status.code(), Some(0), "{t}");
     assert!(t.contains("largest bottom (0.01 s running mean)"), "{t}");
+    refused(
+        &compare_fine("bottom", &["--mean=0"]),
+        "--mean 0: the window must be",
+    );
     // The strongest oscillation in a band, and a bad band named.
-    let o = cushion(&[
-        "compare",
-        dir.join("fine").to_str().expect("p"),
-        "--probe",
-        "bottom",
-        "--band",
-        "3,100",
-        "--out",
-        png.to_str().expect("p"),
-    ]);
+    let o = compare_fine("bottom", &["--band", "3,100", "--out", png]);
     let t = text(&o);
     assert_eq!(o.status.code(), Some(0), "{t}");
     assert!(
         t.contains("strongest oscillation of bottom in 3–100 Hz: "),
         "{t}"
     );
-    let o = cushion(&[
-        "compare",
-        dir.join("fine").to_str().expect("p"),
-        "--probe",
-        "bottom",
-        "--band",
-        "5,1",
-    ]);
-    assert_eq!(o.status.code(), Some(2));
-    assert!(
-        text(&o).contains("--band 5,1: the band must be"),
-        "{}",
-        text(&o)
-    );
-    let o = cushion(&[
-        "compare",
-        dir.join("fine").to_str().expect("p"),
-        "--probe",
-        "bottom",
-        "--mean=0",
-    ]);
-    assert_eq!(o.status.code(), Some(2));
-    assert!(
-        text(&o).contains("--mean 0: the window must be"),
-        "{}",
-        text(&o)
+    refused(
+        &compare_fine("bottom", &["--band", "5,1"]),
+        "--band 5,1: the band must be",
     );
 }
