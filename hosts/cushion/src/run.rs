@@ -1041,7 +1041,8 @@ fn drive<const D: usize, S: LinearSolver, B: Boundary<D>>(
         data: Vec::new(),
     };
     let frame_every = scene.output.frame_every.unwrap_or(scene.end_time / 50.0);
-    let mut next_frame = 0.0;
+    let frames_from = scene.output.frames_from.unwrap_or(0.0);
+    let mut next_frame = frames_from;
     let mut snapshots: Vec<f64> = scene.output.snapshots.clone();
     snapshots.sort_by(f64::total_cmp);
     let mut next_snapshot = 0;
@@ -1074,14 +1075,15 @@ fn drive<const D: usize, S: LinearSolver, B: Boundary<D>>(
         next_frame = c.next_frame;
         // A resume asking for frames more often (`--set output.frame_every=…`) takes its
         // first frame one new interval after the checkpoint, not at the old schedule's next.
+        next_frame = next_frame.max(frames_from);
         if take_frames {
-            let sooner = ((sim.time() / frame_every).floor() + 1.0) * frame_every;
+            let sooner = frames_from.max(((sim.time() / frame_every).floor() + 1.0) * frame_every);
             if sooner < next_frame - 1e-9 {
                 next_frame = sooner;
             }
         }
         next_snapshot = c.snapshots_taken;
-    } else if take_frames {
+    } else if take_frames && frames_from <= 0.0 {
         writer.frame(&sim, false)?;
         next_frame += frame_every;
     }

@@ -781,6 +781,11 @@ pub struct Output {
     /// Simulated time between ParaView frames (s); 0: no frames. Default: 1/50 of the run.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub frame_every: Option<f64>,
+    /// Simulated time of the first ParaView frame (s): frames every `frame_every` from then on,
+    /// none before (default 0: from the start), for a close look at a late event without
+    /// writing the whole run at that rate.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub frames_from: Option<f64>,
     /// Times (s) of PNG particle snapshots coloured by phase and pressure.
     #[serde(default)]
     pub snapshots: Vec<f64>,
@@ -1028,6 +1033,11 @@ impl Scene {
                 f,
                 "must be a time ≥ 0 s (0: no frames)",
             );
+        }
+        if let Some(f) = self.output.frames_from
+            && !(f.is_finite() && f >= 0.0)
+        {
+            e.add("output.frames_from", f, "must be a time ≥ 0 s");
         }
         for (k, &t) in self.output.snapshots.iter().enumerate() {
             // Beyond the end time is allowed: a shortened run does not take it.

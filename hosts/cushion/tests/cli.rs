@@ -104,6 +104,48 @@ fn check_frames(dir: &Path, particles: u64) -> usize {
 }
 
 #[test]
+fn frames_start_at_frames_from() {
+    let dir = scratch("frames_from");
+    let o = cushion(&[
+        "run",
+        "two-layer-box",
+        "--out",
+        dir.to_str().expect("path"),
+        "--set",
+        "end_time=0.05",
+        "--set",
+        "output.frame_every=0.01",
+        "--set",
+        "output.frames_from=0.03",
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    assert_eq!(
+        check_frames(&dir, 600),
+        3,
+        "frames at 0.03, 0.04, 0.05 s only"
+    );
+    let pvd = std::fs::read_to_string(dir.join("frames.pvd")).expect("frames.pvd");
+    let first: f64 = pvd
+        .split("timestep=\"")
+        .nth(1)
+        .and_then(|s| s.split('"').next())
+        .expect("a timestep")
+        .parse()
+        .expect("a number");
+    assert!((0.03..0.031).contains(&first), "first frame at {first} s");
+    let o = cushion(&[
+        "run",
+        "two-layer-box",
+        "--out",
+        dir.join("bad").to_str().expect("path"),
+        "--set",
+        "output.frames_from=-1",
+    ]);
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    assert!(text(&o).contains("output.frames_from"), "{}", text(&o));
+}
+
+#[test]
 fn short_2d_run_writes_every_output() {
     let dir = scratch("run_two_layer");
     let o = cushion(&[
