@@ -1502,8 +1502,13 @@ fn print_summary(s: &Summary<'_>, out: &Path) {
             m.peak_bytes_per_particle
         );
     }
+    let paraview = if s.outputs.iter().any(|o| o == "frames.pvd") {
+        " (ParaView: open frames.pvd)"
+    } else {
+        ""
+    };
     println!(
-        "outputs in {}: {} (ParaView: open frames.pvd)",
+        "outputs in {}: {}{paraview}",
         out.display(),
         s.outputs.join(", ")
     );

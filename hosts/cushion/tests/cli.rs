@@ -133,6 +133,21 @@ fn frames_start_at_frames_from() {
         .parse()
         .expect("a number");
     assert!((0.03..0.031).contains(&first), "first frame at {first} s");
+    // Frames from after the end: none, and the summary does not send the user to them.
+    let none = dir.join("none");
+    let o = cushion(&[
+        "run",
+        "two-layer-box",
+        "--out",
+        none.to_str().expect("path"),
+        "--set",
+        "end_time=0.02",
+        "--set",
+        "output.frames_from=0.5",
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    assert!(!none.join("frames.pvd").exists());
+    assert!(!text(&o).contains("ParaView"), "{}", text(&o));
     let o = cushion(&[
         "run",
         "two-layer-box",
