@@ -15,13 +15,13 @@
 //! volume 0.559 %, kinetic energy ≤ 0.508 of the initial potential energy, air mean within
 //! 0.33 % of the law; 2 508 steps, ≈ 3 minutes.
 //! The sealed sloshing tank (`sloshing-air` at L0 = 0.01 m) is in
-//! `hosts/cushion/tests/stability_sloshing.rs`: at rest for 6 s (closest pair 0.843 L0, water
-//! volume 0.104 %, pocket within 0.00 % of the law, the water's largest speed 0.060 m/s;
-//! ≈ 2 minutes) and moving through the bore's first impact, to 3.5 s (water volume 0.74 %,
-//! closest pair 0.585 L0, pocket within 0.01 %; ≈ 1.5 minutes).
+//! `hosts/cushion/tests/stability_sloshing.rs`: at rest for 6 s (closest pair 0.894 L0, water
+//! volume 0.002 %, pocket within 0.00 % of the law, the water's largest speed 0.0071 m/s;
+//! ≈ 2 minutes) and moving through the bore's first impacts on both walls, to 4.5 s (water
+//! volume 0.80 %, closest pair 0.537 L0, pocket within 0.01 %; ≈ 2–3 minutes).
 //! Not in the suite because they do not run or do not hold the invariants (the hard-cases
-//! issue's note): the moving sealed tank beyond 4.3 s (its water's volume 1.23 % off by
-//! 4.375 s, 1.80 % by 4.75 s) and through the ≈ 6.4 s impact (the scene ends at 6.19–6.66 s at
+//! issue's note): the moving sealed tank beyond 4.5 s (its water's volume +1.19 % at 4.75 s)
+//! and through the ≈ 6.4 s impact (the scene ends at 6.74–7.80 s at
 //! L0 = 0.01, four runs, in the pocket at its water surface), a moving
 //! interface at density ratio 1000 / viscosity ratio 50 (a 3 cm water step under air: blows up
 //! at 0.075 s with the defaults; runs 2 s with the interface switches, hosts/cushion/tests/

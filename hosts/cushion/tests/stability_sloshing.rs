@@ -1,5 +1,5 @@
 //! The stability suite's sealed sloshing tank (hard-cases issue), the built-in `sloshing-air` at
-//! L0 = 0.01 m (2 171 particles): moving, through the first impact (below), and at rest.
+//! L0 = 0.01 m (2 171 particles): moving, through the first impacts (below), and at rest.
 //!
 //! **At rest**: the table switched off, for 6 s. Nothing drives the water, so
 //! whatever moves it is the scheme's own: the watch of `cushion_cases::stability` after every
@@ -13,18 +13,20 @@
 //! inner wall: the density term's wall instability of `StepSettings::density_filter`).
 //! With the scene's free-slip walls and gas smoothing (session 12): closest pair 0.843 L0, water
 //! volume 0.104 %, pocket within 0.00 % of the law, the water's largest speed 0.060 m/s, the
-//! pocket −131 … +48 Pa gauge. About 1–2 minutes in release.
+//! pocket −131 … +48 Pa gauge; with its wall guard at 0.3 L0 (session 17): closest pair
+//! 0.894 L0, water volume 0.002 %, the water's largest speed 0.0071 m/s, the pocket −99 … 0 Pa
+//! gauge. About 1–2 minutes in release.
 //!
-//! **Moving, through the first impact**: the scene as it is, to 3.5 s, through the bore's first
+//! **Moving, through the first impacts**: the scene as it is, to 4.5 s, through the bore's first
 //! impact on the left tank's right wall over the channel (P_W2 0.81 kPa at 3.25 s, 0.02 s
-//! mean), under the same watch, with the energy the table's frame force puts in
-//! (Σ m (−a(t) d)·v Δt) added to the kinetic energy's budget. Measured: water volume within
-//! 0.74 %, closest pair 0.585 L0, pocket within 0.01 % of the law, kinetic energy ≤ 0.031 of the
-//! budget; 7 000 steps, 95 s here with two other runs. Not further: the same watch to
-//! 5.0 s finds the water's volume 0.97 % off by 4.0 s, 1.23 % by 4.375 s (the bore's first impact
-//! on the left wall, P_W3 2.2 kPa at 4.35 s) and 1.80 % by 4.75 s, beyond the issue's 1 % (issue
-//! 8's note); the paper's violent impact at ≈ 6.4 s is not reached in the suite either (the
-//! scene's runs end at 6.19–6.66 s at this resolution). About 1–2 minutes in release.
+//! mean) and its first on the left wall (P_W3 2.2 kPa at 4.35 s), under the same watch, with the
+//! energy the table's frame force puts in (Σ m (−a(t) d)·v Δt) added to the kinetic energy's
+//! budget. Measured with the scene's wall guard at 0.3 L0 (session 17): water volume within
+//! 0.80 %, closest pair 0.537 L0, pocket within 0.01 % of the law, kinetic energy ≤ 0.072 of the
+//! budget; 9 000 steps, 165 s here with three other runs (to 3.5 s: 0.43 %, 0.647 L0). With the
+//! guard at 0.5 L0 it held only to 3.5 s (0.74 %, 0.585 L0): the volume was 0.97 % off by
+//! 4.0 s and 1.23 % by 4.375 s. The paper's violent impact at ≈ 6.4 s is not reached in the
+//! suite (the scene's runs end at 6.74–7.80 s at this resolution). About 2–3 minutes in release.
 //!
 //! The drift is the water's particles spreading, not the estimate: the volume grows (+1.49 %
 //! at 4.5 s), and the mean ρ*/ρ₀ of the particles two neighbour layers from any free surface or
@@ -98,8 +100,8 @@ fn sealed_tank(end: f64) -> (Scene, f64) {
 }
 
 #[test]
-fn the_sealed_sloshing_tank_through_the_first_impact() {
-    let end = 3.5;
+fn the_sealed_sloshing_tank_through_the_first_impacts() {
+    let end = 4.5;
     let (scene, n) = sealed_tank(end);
     let l0 = scene.spacing;
     let (mut sim, mut plugins) = sim::simulation_2d(&scene);
@@ -153,7 +155,7 @@ fn the_sealed_sloshing_tank_through_the_first_impact() {
         swing.1,
     );
     assert_stable(
-        "sealed sloshing tank through the first impact",
+        "sealed sloshing tank through the first impacts",
         watch.report(),
     );
 }
