@@ -1075,13 +1075,14 @@ fn drive<const D: usize, S: LinearSolver, B: Boundary<D>>(
         next_frame = c.next_frame;
         // A resume asking for frames more often (`--set output.frame_every=…`) takes its
         // first frame one new interval after the checkpoint, not at the old schedule's next.
-        next_frame = next_frame.max(frames_from);
         if take_frames {
-            let sooner = frames_from.max(((sim.time() / frame_every).floor() + 1.0) * frame_every);
+            let sooner = ((sim.time() / frame_every).floor() + 1.0) * frame_every;
             if sooner < next_frame - 1e-9 {
                 next_frame = sooner;
             }
         }
+        // And none before `frames_from`.
+        next_frame = next_frame.max(frames_from);
         next_snapshot = c.snapshots_taken;
     } else if take_frames && frames_from <= 0.0 {
         writer.frame(&sim, false)?;
