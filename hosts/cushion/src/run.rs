@@ -597,6 +597,9 @@ struct Summary<'a> {
     /// Gas particles slowed to `numerics.gas_speed_limit`, when it is set.
     #[serde(skip_serializing_if = "Option::is_none")]
     gas_speed_limited: Option<SpeedLimited>,
+    /// Particles the wall guard (`walls.guard`) put back to its gap, when it is set.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    wall_guard: Option<WallGuarded>,
     /// The energy the corrector's stages, shifting and the constraints changed over the run.
     energy_budget: EnergyBudget,
     /// The pressure level shifts of `numerics.closed_gas_volume`, when it is set.
@@ -615,6 +618,16 @@ struct Summary<'a> {
 #[derive(Serialize)]
 struct SpeedLimited {
     limit_m_per_s: f64,
+    particle_steps: u64,
+    steps: u64,
+    first_at_s: Option<f64>,
+}
+
+/// Particles the wall guard put back to `gap_l0 · L0` from a wall: particle-steps in all, steps
+/// in which any was, and the first time one was.
+#[derive(Serialize)]
+struct WallGuarded {
+    gap_l0: f64,
     particle_steps: u64,
     steps: u64,
     first_at_s: Option<f64>,
@@ -779,6 +792,9 @@ struct Totals {
     limited: u64,
     limited_steps: u64,
     first_limited: Option<f64>,
+    constrained: u64,
+    constrained_steps: u64,
+    first_constrained: Option<f64>,
     level_shift: f64,
     largest_level_shift: f64,
     /// Energy changes (J/m³ per particle, summed over steps): projection of the liquids, of the
@@ -808,6 +824,11 @@ impl Totals {
             self.limited += r.speed_limited as u64;
             self.limited_steps += 1;
             self.first_limited.get_or_insert(r.time);
+        }
+        if r.constrained > 0 {
+            self.constrained += r.constrained as u64;
+            self.constrained_steps += 1;
+            self.first_constrained.get_or_insert(r.time);
         }
         let liquid = r.projection_energy - r.projection_energy_gas;
         for (t, e) in self.energy.iter_mut().zip([
@@ -1336,6 +1357,12 @@ fn drive<const D: usize, S: LinearSolver, B: Boundary<D>>(
             steps: totals.limited_steps,
             first_at_s: totals.first_limited,
         }),
+        wall_guard: scene.walls.guard.map(|gap| WallGuarded {
+            gap_l0: gap,
+            particle_steps: totals.constrained,
+            steps: totals.constrained_steps,
+            first_at_s: totals.first_constrained,
+        }),
         energy_budget: {
             let volume = l0.powi(D as i32);
             let [liquid, gas, collisions, limit, shifting, constraints] =
@@ -1419,6 +1446,18 @@ fn print_summary(s: &Summary<'_>, out: &Path) {
             l.steps,
             s.steps,
             l.first_at_s
+                .map(|t| format!(", the first at t = {t:.4} s"))
+                .unwrap_or_default()
+        );
+    }
+    if let Some(g) = &s.wall_guard {
+        println!(
+            "wall guard {} L0: {} particle-steps put back in {} of {} steps{}",
+            g.gap_l0,
+            g.particle_steps,
+            g.steps,
+            s.steps,
+            g.first_at_s
                 .map(|t| format!(", the first at t = {t:.4} s"))
                 .unwrap_or_default()
         );

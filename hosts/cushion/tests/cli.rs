@@ -203,6 +203,64 @@ fn short_2d_run_writes_every_output() {
     assert!(!partial);
 }
 
+/// The summary counts the particles the wall guard put back: at 0.5 L0 the first lattice row
+/// sits on the guard's line (every step puts some back), at 0.3 L0 none comes that close in a
+/// box at rest; without a guard there is no count.
+#[test]
+fn the_wall_guard_is_counted() {
+    let mut counts = Vec::new();
+    for guard in ["0.5", "0.3"] {
+        let dir = scratch(&format!("guard_{guard}"));
+        let o = cushion(&[
+            "run",
+            "two-layer-box",
+            "--out",
+            dir.to_str().expect("path"),
+            "--set",
+            "end_time=0.02",
+            "--set",
+            "output.frame_every=0",
+            "--set",
+            &format!("walls.guard={guard}"),
+        ]);
+        assert!(o.status.success(), "{}", text(&o));
+        assert!(
+            text(&o).contains(&format!("wall guard {guard} L0:")),
+            "{}",
+            text(&o)
+        );
+        let s = summary(&dir);
+        let g = &s["wall_guard"];
+        assert_eq!(g["gap_l0"].as_f64(), guard.parse().ok(), "{s}");
+        let (moved, steps) = (g["particle_steps"].as_u64(), g["steps"].as_u64());
+        let (moved, steps) = (moved.expect("particle_steps"), steps.expect("steps"));
+        assert!(
+            steps <= s["steps"].as_u64().expect("steps") && moved >= steps,
+            "{s}"
+        );
+        counts.push((moved, steps));
+    }
+    assert!(counts[0].1 > 0, "0.5 L0 holds the first row: {counts:?}");
+    assert_eq!(
+        counts[1],
+        (0, 0),
+        "nothing within 0.3 L0 at rest: {counts:?}"
+    );
+    let dir = scratch("guard_none");
+    let o = cushion(&[
+        "run",
+        "two-layer-box",
+        "--out",
+        dir.to_str().expect("path"),
+        "--set",
+        "end_time=0.005",
+        "--set",
+        "output.frame_every=0",
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    assert!(summary(&dir).get("wall_guard").is_none());
+}
+
 #[test]
 fn short_1d_run_writes_every_output() {
     let dir = scratch("run_air_tube");
