@@ -951,6 +951,14 @@ impl Writer<'_> {
             .iter()
             .map(|f| f.contains(ParticleFlags::FREE_SURFACE))
             .collect();
+        // ρ*/ρ₀ = m n / ρ₀ (Eqs. 6–7): 1 where a particle's kernel sum is its initial one.
+        let density_ratio: Vec<f64> = p
+            .mass()
+            .iter()
+            .zip(p.number_density())
+            .zip(p.rest_density())
+            .map(|((m, n), rho0)| m * n / rho0)
+            .collect();
         let k = self.frames.len();
         let name = if failed {
             format!("frames/frame_{k:06}_failed.vtp")
@@ -966,6 +974,7 @@ impl Writer<'_> {
             pressure: p.pressure(),
             phase: &phase,
             free_surface: &free,
+            density_ratio: &density_ratio,
         });
         output::write_atomic(&self.out.join(&name), text.as_bytes())?;
         self.frames.push((sim.time(), name));

@@ -21,6 +21,10 @@ pub struct Frame<'a> {
     pub phase: &'a [u8],
     /// Free-surface flag.
     pub free_surface: &'a [bool],
+    /// Kernel density over the rest density, ρ*/ρ₀ = m n/ρ₀ (Eqs. 6–7; 1 where a particle's
+    /// kernel sum is its initial one), at the positions its last pressure equation was
+    /// assembled at.
+    pub density_ratio: &'a [f64],
 }
 
 fn array(
@@ -97,6 +101,13 @@ pub fn vtp(f: &Frame<'_>) -> String {
         1,
         f.free_surface.iter().map(|b| u8::from(*b).to_string()),
     );
+    array(
+        &mut s,
+        "Float64",
+        "density_ratio",
+        1,
+        f.density_ratio.iter().map(|n| format!("{n:e}")),
+    );
     s.push_str("</PointData>\n<Points>\n");
     array(
         &mut s,
@@ -156,6 +167,7 @@ mod tests {
             pressure: &[10.0, -5.0],
             phase: &[0, 1],
             free_surface: &[true, false],
+            density_ratio: &[1.0, 0.5],
         };
         let s = vtp(&f);
         assert!(s.contains("NumberOfPoints=\"2\""));
@@ -164,6 +176,7 @@ mod tests {
             "velocity",
             "phase",
             "free_surface",
+            "density_ratio",
             "connectivity",
             "offsets",
         ] {
@@ -171,6 +184,7 @@ mod tests {
         }
         assert!(s.contains(">1e1 -5e0</DataArray>"));
         assert!(s.contains(">1 0</DataArray>"));
+        assert!(s.contains(">1e0 5e-1</DataArray>"));
         let p = pvd(&[(0.0, "frames/a.vtp".into()), (0.5, "frames/b.vtp".into())]);
         assert_eq!(p.matches("<DataSet").count(), 2);
     }
