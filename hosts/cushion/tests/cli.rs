@@ -12,6 +12,16 @@ fn cushion(args: &[&str]) -> Output {
         .expect("cushion runs")
 }
 
+/// `cushion run SCENE --out OUT --set S…` for each of `sets`.
+fn run_scene(scene: &str, out: &Path, sets: &[&str]) -> Output {
+    let out = out.to_str().expect("path");
+    let mut args = vec!["run", scene, "--out", out];
+    for s in sets {
+        args.extend(["--set", s]);
+    }
+    cushion(&args)
+}
+
 fn scratch(name: &str) -> PathBuf {
     let d = Path::new(env!("CARGO_TARGET_TMPDIR")).join(name);
     let _ = std::fs::remove_dir_all(&d);
@@ -106,18 +116,15 @@ fn check_frames(dir: &Path, particles: u64) -> usize {
 #[test]
 fn frames_start_at_frames_from() {
     let dir = scratch("frames_from");
-    let o = cushion(&[
-        "run",
+    let o = run_scene(
         "two-layer-box",
-        "--out",
-        dir.to_str().expect("path"),
-        "--set",
-        "end_time=0.05",
-        "--set",
-        "output.frame_every=0.01",
-        "--set",
-        "output.frames_from=0.03",
-    ]);
+        &dir,
+        &[
+            "end_time=0.05",
+            "output.frame_every=0.01",
+            "output.frames_from=0.03",
+        ],
+    );
     assert!(o.status.success(), "{}", text(&o));
     assert_eq!(
         check_frames(&dir, 600),
@@ -135,27 +142,19 @@ fn frames_start_at_frames_from() {
     assert!((0.03..0.031).contains(&first), "first frame at {first} s");
     // Frames from after the end: none, and the summary does not send the user to them.
     let none = dir.join("none");
-    let o = cushion(&[
-        "run",
+    let o = run_scene(
         "two-layer-box",
-        "--out",
-        none.to_str().expect("path"),
-        "--set",
-        "end_time=0.02",
-        "--set",
-        "output.frames_from=0.5",
-    ]);
+        &none,
+        &["end_time=0.02", "output.frames_from=0.5"],
+    );
     assert!(o.status.success(), "{}", text(&o));
     assert!(!none.join("frames.pvd").exists());
     assert!(!text(&o).contains("ParaView"), "{}", text(&o));
-    let o = cushion(&[
-        "run",
+    let o = run_scene(
         "two-layer-box",
-        "--out",
-        dir.join("bad").to_str().expect("path"),
-        "--set",
-        "output.frames_from=-1",
-    ]);
+        &dir.join("bad"),
+        &["output.frames_from=-1"],
+    );
     assert_eq!(o.status.code(), Some(2), "{}", text(&o));
     assert!(text(&o).contains("output.frames_from"), "{}", text(&o));
 }
@@ -163,18 +162,15 @@ fn frames_start_at_frames_from() {
 #[test]
 fn short_2d_run_writes_every_output() {
     let dir = scratch("run_two_layer");
-    let o = cushion(&[
-        "run",
+    let o = run_scene(
         "two-layer-box",
-        "--out",
-        dir.to_str().expect("path"),
-        "--set",
-        "end_time=0.05",
-        "--set",
-        "output.frame_every=0.01",
-        "--set",
-        "output.snapshots=[0.05]",
-    ]);
+        &dir,
+        &[
+            "end_time=0.05",
+            "output.frame_every=0.01",
+            "output.snapshots=[0.05]",
+        ],
+    );
     assert!(o.status.success(), "{}", text(&o));
     let s = summary(&dir);
     assert_eq!(s["status"], "completed");
@@ -211,18 +207,15 @@ fn the_wall_guard_is_counted() {
     let mut counts = Vec::new();
     for guard in ["0.5", "0.3"] {
         let dir = scratch(&format!("guard_{guard}"));
-        let o = cushion(&[
-            "run",
+        let o = run_scene(
             "two-layer-box",
-            "--out",
-            dir.to_str().expect("path"),
-            "--set",
-            "end_time=0.02",
-            "--set",
-            "output.frame_every=0",
-            "--set",
-            &format!("walls.guard={guard}"),
-        ]);
+            &dir,
+            &[
+                "end_time=0.02",
+                "output.frame_every=0",
+                &format!("walls.guard={guard}"),
+            ],
+        );
         assert!(o.status.success(), "{}", text(&o));
         assert!(
             text(&o).contains(&format!("wall guard {guard} L0:")),
@@ -247,16 +240,11 @@ fn the_wall_guard_is_counted() {
         "nothing within 0.3 L0 at rest: {counts:?}"
     );
     let dir = scratch("guard_none");
-    let o = cushion(&[
-        "run",
+    let o = run_scene(
         "two-layer-box",
-        "--out",
-        dir.to_str().expect("path"),
-        "--set",
-        "end_time=0.005",
-        "--set",
-        "output.frame_every=0",
-    ]);
+        &dir,
+        &["end_time=0.005", "output.frame_every=0"],
+    );
     assert!(o.status.success(), "{}", text(&o));
     assert!(summary(&dir).get("wall_guard").is_none());
 }
@@ -264,16 +252,11 @@ fn the_wall_guard_is_counted() {
 #[test]
 fn short_1d_run_writes_every_output() {
     let dir = scratch("run_air_tube");
-    let o = cushion(&[
-        "run",
+    let o = run_scene(
         "air-tube",
-        "--out",
-        dir.to_str().expect("path"),
-        "--set",
-        "end_time=0.005",
-        "--set",
-        "output.snapshots=[0.005]",
-    ]);
+        &dir,
+        &["end_time=0.005", "output.snapshots=[0.005]"],
+    );
     assert!(o.status.success(), "{}", text(&o));
     let s = summary(&dir);
     assert_eq!(s["status"], "completed");
@@ -396,12 +379,7 @@ fn bad_scenes_are_explained_with_exit_code_2() {
             "out_{}",
             path.file_stem().unwrap().to_string_lossy()
         ));
-        let o = cushion(&[
-            "run",
-            path.to_str().expect("path"),
-            "--out",
-            out.to_str().expect("p"),
-        ]);
+        let o = run_scene(path.to_str().expect("path"), &out, &[]);
         assert_eq!(o.status.code(), Some(2), "{what}: {}", text(&o));
         assert!(!out.exists(), "{what}: nothing written");
     }
@@ -417,14 +395,7 @@ fn bad_scenes_are_explained_with_exit_code_2() {
 fn a_failing_run_exits_1_and_keeps_its_outputs() {
     let dir = scratch("fail");
     // A blow-up guard far below the injection speed: the first step fails.
-    let o = cushion(&[
-        "run",
-        "injection-1d",
-        "--out",
-        dir.to_str().expect("path"),
-        "--set",
-        "numerics.max_speed=0.01",
-    ]);
+    let o = run_scene("injection-1d", &dir, &["numerics.max_speed=0.01"]);
     assert_eq!(o.status.code(), Some(1), "{}", text(&o));
     assert!(text(&o).contains("above max_speed"), "{}", text(&o));
     let s = summary(&dir);
@@ -489,16 +460,11 @@ fn validation_metrics_reach_the_summary() {
     }
     // A metric the run does not reach is null, not a made-up number.
     let dir = scratch("validation_short");
-    let o = cushion(&[
-        "run",
+    let o = run_scene(
         "injection-1d",
-        "--out",
-        dir.to_str().expect("path"),
-        "--set",
-        "end_time=0.5",
-        "--set",
-        "output.snapshots=[]",
-    ]);
+        &dir,
+        &["end_time=0.5", "output.snapshots=[]"],
+    );
     assert!(o.status.success(), "{}", text(&o));
     let s = summary(&dir);
     assert!(s["validation"][2]["value"].is_null());
@@ -524,16 +490,11 @@ fn table_motion_from_a_csv_file_drives_the_tank_frame() {
     std::fs::write(dir.join("scene.toml"), &scene).expect("write scene");
     let path = dir.join("scene.toml");
     let out = dir.join("out");
-    let o = cushion(&[
-        "run",
+    let o = run_scene(
         path.to_str().expect("path"),
-        "--out",
-        out.to_str().expect("path"),
-        "--set",
-        "end_time=0.003",
-        "--set",
-        "spacing=0.01",
-    ]);
+        &out,
+        &["end_time=0.003", "spacing=0.01"],
+    );
     assert!(o.status.success(), "{}", text(&o));
     let s = summary(&out);
     assert_eq!(s["status"], "completed");
@@ -662,12 +623,7 @@ fn an_entrapped_air_pocket_is_found_and_measured() {
     let path = dir.join("pocket.toml");
     std::fs::write(&path, scene).expect("scene");
     let out = dir.join("out");
-    let o = cushion(&[
-        "run",
-        path.to_str().expect("path"),
-        "--out",
-        out.to_str().expect("path"),
-    ]);
+    let o = run_scene(path.to_str().expect("path"), &out, &[]);
     assert_eq!(o.status.code(), Some(0), "{}", text(&o));
     let csv = std::fs::read_to_string(out.join("probes.csv")).expect("probes");
     let header: Vec<&str> = csv.lines().next().expect("header").split(',').collect();
@@ -698,16 +654,11 @@ fn an_entrapped_air_pocket_is_found_and_measured() {
 fn compare_overlays_a_probe_of_several_runs() {
     let dir = scratch("compare");
     for (name, l0) in [("coarse", "0.04"), ("fine", "0.02")] {
-        let o = cushion(&[
-            "run",
+        let o = run_scene(
             "hydrostatic",
-            "--out",
-            dir.join(name).to_str().expect("path"),
-            "--set",
-            &format!("spacing={l0}"),
-            "--set",
-            "end_time=0.05",
-        ]);
+            &dir.join(name),
+            &[&format!("spacing={l0}"), "end_time=0.05"],
+        );
         assert_eq!(o.status.code(), Some(0), "{}", text(&o));
     }
     let png = dir.join("bottom.png");
