@@ -290,6 +290,12 @@ pub struct StepReport {
     /// Gas particles moved with the liquid around them as bubbles
     /// ([`StepSettings::bubble_below`]).
     pub bubbles: usize,
+    /// Cavity rim particles ([`ParticleFlags::CAVITY`]) with no gas in their support, held at
+    /// the cavity pressure (atmospheric, or the gas's mean where that is below it).
+    pub cavity_rows: usize,
+    /// The gas's mean gauge pressure less that cavity pressure (Pa) when `cavity_rows > 0`:
+    /// the jump between such a void and the pocket (0 otherwise).
+    pub cavity_gap: f64,
     /// Time spent per [`Stage`] (ns; zeros with the `()` clock).
     pub stage_ns: [u64; STAGES],
 }
@@ -463,6 +469,9 @@ pub struct Simulation<'a, const D: usize, S> {
     speed_limited: usize,
     droplets: usize,
     bubbles: usize,
+    /// See [`StepReport::cavity_rows`] and [`StepReport::cavity_gap`].
+    cavity_rows: usize,
+    cavity_gap: f64,
     projection_work: f64,
     /// The energy the collision guard, the speed limit and shifting changed this step (see
     /// [`StepReport`]), and the gas's share of the projection's.
@@ -547,6 +556,8 @@ impl<'a, const D: usize, S: LinearSolver> Simulation<'a, D, S> {
             replaced_rows: 0,
             speed_limited: 0,
             droplets: 0,
+            cavity_rows: 0,
+            cavity_gap: 0.0,
             bubbles: 0,
             projection_work: 0.0,
             energy_changes: [0.0; 4],
@@ -1047,6 +1058,8 @@ impl<'a, const D: usize, S: LinearSolver> Simulation<'a, D, S> {
         report.replaced_rows = self.replaced_rows;
         report.speed_limited = self.speed_limited;
         report.droplets = self.droplets;
+        report.cavity_rows = self.cavity_rows;
+        report.cavity_gap = self.cavity_gap;
         report.bubbles = self.bubbles;
         report.projection_energy = self.projection_work;
         report.projection_energy_gas = self.energy_changes[0];
@@ -1240,6 +1253,8 @@ impl<'a, const D: usize, S: LinearSolver> Simulation<'a, D, S> {
         self.matrix.clear();
         self.replaced_rows = 0;
         self.droplets = 0;
+        self.cavity_rows = 0;
+        self.cavity_gap = 0.0;
         let mut isolated = 0;
         let cavity_pressure = self.cavity_pressure();
         let ghosts_owner_offset = |k: usize| k - n;
@@ -1416,7 +1431,10 @@ impl<'a, const D: usize, S: LinearSolver> Simulation<'a, D, S> {
             if dirichlet {
                 rhs_i = 0.0;
                 if surface && self.particles.flags()[i].contains(ParticleFlags::CAVITY) {
-                    rhs_i = self.gas_pressure_around(i).unwrap_or(cavity_pressure);
+                    rhs_i = self.gas_pressure_around(i).unwrap_or_else(|| {
+                        self.cavity_rows += 1;
+                        cavity_pressure
+                    });
                 }
                 if !surface {
                     isolated += 1;
@@ -1428,6 +1446,9 @@ impl<'a, const D: usize, S: LinearSolver> Simulation<'a, D, S> {
             for &c in cols {
                 self.work.column_slot[c as usize] = u32::MAX;
             }
+        }
+        if self.cavity_rows > 0 {
+            self.cavity_gap = self.gas_mean_pressure().unwrap_or(0.0) - cavity_pressure;
         }
         Ok((isolated, density_error))
     }
@@ -1455,6 +1476,12 @@ impl<'a, const D: usize, S: LinearSolver> Simulation<'a, D, S> {
         {
             return 0.0;
         }
+        self.gas_mean_pressure().map_or(0.0, |p| p.min(0.0))
+    }
+
+    /// The mean gauge pressure (at the last step) of the gas particles, bubbles left out, if
+    /// there are any.
+    fn gas_mean_pressure(&self) -> Option<f64> {
         let (mut sum, mut count) = (0.0, 0usize);
         for (k, p) in self.particles.pressure().iter().enumerate() {
             if self.is_gas(k) && !self.is_bubble(k) {
@@ -1462,11 +1489,7 @@ impl<'a, const D: usize, S: LinearSolver> Simulation<'a, D, S> {
                 count += 1;
             }
         }
-        if count == 0 {
-            0.0
-        } else {
-            (sum / count as f64).min(0.0)
-        }
+        (count > 0).then(|| sum / count as f64)
     }
 
     /// The Wendland-weighted mean gauge pressure (at the last step) of `i`'s gas neighbours,

@@ -18,7 +18,7 @@ use crate::build::{self, Setup};
 use crate::output;
 use crate::plot;
 use crate::probes::{self, Resolved};
-use crate::scene::{Check, Scene, SolverKind, Statistic};
+use crate::scene::{Check, Effect, Scene, SolverKind, Statistic};
 use crate::vtk;
 use crate::{Failure, STOP};
 
@@ -600,6 +600,10 @@ struct Summary<'a> {
     /// Particles the wall guard (`walls.guard`) put back to its gap, when it is set.
     #[serde(skip_serializing_if = "Option::is_none")]
     wall_guard: Option<WallGuarded>,
+    /// Cavity rim particles with no gas in their support held at the cavity pressure, with the
+    /// `free-surface` effect and a gas phase.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    cavity_rim: Option<CavityRim>,
     /// The energy the corrector's stages, shifting and the constraints changed over the run.
     energy_budget: EnergyBudget,
     /// The pressure level shifts of `numerics.closed_gas_volume`, when it is set.
@@ -621,6 +625,17 @@ struct SpeedLimited {
     particle_steps: u64,
     steps: u64,
     first_at_s: Option<f64>,
+}
+
+/// Cavity rim particles that faced no gas, held at the cavity pressure (`StepReport::
+/// cavity_rows`): particle-steps, steps, the first time, and the largest jump between the
+/// gas's mean pressure and that cavity pressure in such a step (Pa).
+#[derive(Serialize)]
+struct CavityRim {
+    particle_steps: u64,
+    steps: u64,
+    first_at_s: Option<f64>,
+    largest_gap_pa: f64,
 }
 
 /// Particles the wall guard put back to `gap_l0 · L0` from a wall: particle-steps in all, steps
@@ -795,6 +810,10 @@ struct Totals {
     constrained: u64,
     constrained_steps: u64,
     first_constrained: Option<f64>,
+    cavity_rows: u64,
+    cavity_steps: u64,
+    first_cavity: Option<f64>,
+    largest_cavity_gap: f64,
     level_shift: f64,
     largest_level_shift: f64,
     /// Energy changes (J/m³ per particle, summed over steps): projection of the liquids, of the
@@ -829,6 +848,12 @@ impl Totals {
             self.constrained += r.constrained as u64;
             self.constrained_steps += 1;
             self.first_constrained.get_or_insert(r.time);
+        }
+        if r.cavity_rows > 0 {
+            self.cavity_rows += r.cavity_rows as u64;
+            self.cavity_steps += 1;
+            self.first_cavity.get_or_insert(r.time);
+            self.largest_cavity_gap = self.largest_cavity_gap.max(r.cavity_gap);
         }
         let liquid = r.projection_energy - r.projection_energy_gas;
         for (t, e) in self.energy.iter_mut().zip([
@@ -1372,6 +1397,14 @@ fn drive<const D: usize, S: LinearSolver, B: Boundary<D>>(
             steps: totals.constrained_steps,
             first_at_s: totals.first_constrained,
         }),
+        cavity_rim: (scene.has(Effect::FreeSurface)
+            && scene.phases.iter().any(|p| p.gas.is_some()))
+        .then_some(CavityRim {
+            particle_steps: totals.cavity_rows,
+            steps: totals.cavity_steps,
+            first_at_s: totals.first_cavity,
+            largest_gap_pa: totals.largest_cavity_gap,
+        }),
         energy_budget: {
             let volume = l0.powi(D as i32);
             let [liquid, gas, collisions, limit, shifting, constraints] =
@@ -1469,6 +1502,18 @@ fn print_summary(s: &Summary<'_>, out: &Path) {
             g.first_at_s
                 .map(|t| format!(", the first at t = {t:.4} s"))
                 .unwrap_or_default()
+        );
+    }
+    if let Some(c) = s.cavity_rim.as_ref().filter(|c| c.particle_steps > 0) {
+        println!(
+            "cavity rims facing no gas: {} particle-steps held at the cavity pressure in {} of {} steps{}, at most {:.0} Pa under the gas's mean",
+            c.particle_steps,
+            c.steps,
+            s.steps,
+            c.first_at_s
+                .map(|t| format!(", the first at t = {t:.4} s"))
+                .unwrap_or_default(),
+            c.largest_gap_pa
         );
     }
     let e = &s.energy_budget;

@@ -642,7 +642,7 @@ fn a_cavity_under_air_above_atmospheric_is_held_at_atmospheric_and_closes() {
     let scene = scene.to_str().expect("path");
     let gas = "phases.1.gas={ index = 1.4, reference_pressure = 111325.0 }";
     let sets = ["end_time=0.005", "output.frame_every=0.005", gas];
-    let (out, _, _) = run_completed(scene, "interface_cavity_above_p", &sets);
+    let (out, _, summary) = run_completed(scene, "interface_cavity_above_p", &sets);
     let (rim_p, mean_air) = cavity_rim(&out, true);
     println!(
         "cavity rim at 0.005 s: {} particles at {rim_p:?} Pa, air {mean_air:.0} Pa",
@@ -653,6 +653,15 @@ fn a_cavity_under_air_above_atmospheric_is_held_at_atmospheric_and_closes() {
         "{rim_p:?}, air {mean_air}"
     );
     assert!(rim_p.iter().all(|p| *p == 0.0), "{rim_p:?}");
+    // The summary counts those rows and the jump from the air's mean down to them.
+    let counted = &summary["cavity_rim"];
+    println!("summary: {counted}");
+    assert!(
+        counted["particle_steps"].as_u64() >= Some(rim_p.len() as u64),
+        "{counted}"
+    );
+    let gap = counted["largest_gap_pa"].as_f64().expect("gap");
+    assert!(gap > 100.0, "{counted}");
     let sets = ["end_time=0.1", "output.frame_every=0.1", gas];
     let (out, _, _) = run_completed(scene, "interface_cavity_above", &sets);
     let (closed, _) = cavity_rim(&out, true);
