@@ -879,10 +879,18 @@ impl Totals {
     }
 }
 
+/// Wall time left (s) at simulated time `t` of a run from `start` to `end` that took `elapsed`
+/// since `start`, at the rate so far.
+fn time_left(start: f64, end: f64, t: f64, elapsed: std::time::Duration) -> f64 {
+    (end - t) / (t - start).max(1e-12) * elapsed.as_secs_f64()
+}
+
 /// Progress on stderr: a bar on a terminal, plain lines otherwise.
 struct Progress {
     bar: Option<indicatif::ProgressBar>,
     quiet: bool,
+    /// The simulated time the run (or the resume) started from (s).
+    start: f64,
     end: f64,
     last_line: Instant,
     started: Instant,
@@ -902,10 +910,21 @@ impl Progress {
         Self {
             bar,
             quiet,
+            start: 0.0,
             end,
             last_line: Instant::now(),
             started: Instant::now(),
         }
+    }
+
+    /// A resume starts at `t`: the bar starts there and the time left is measured from it.
+    fn start_at(&mut self, t: f64) {
+        self.start = t;
+        if let Some(b) = &self.bar {
+            b.set_position((1000.0 * t / self.end).clamp(0.0, 1000.0) as u64);
+            b.reset_eta();
+        }
+        self.started = Instant::now();
     }
 
     fn update(&mut self, t: f64, steps: u64) {
@@ -921,7 +940,7 @@ impl Progress {
             }
             None => {
                 if !self.quiet && self.last_line.elapsed().as_secs_f64() >= 10.0 {
-                    let left = (self.end - t) / t.max(1e-12) * self.started.elapsed().as_secs_f64();
+                    let left = time_left(self.start, self.end, t, self.started.elapsed());
                     eprintln!("{msg}, about {left:.0} s left");
                     self.last_line = Instant::now();
                 }
@@ -1118,6 +1137,7 @@ fn drive<const D: usize, S: LinearSolver, B: Boundary<D>>(
     let take_frames = frame_every > 0.0;
     if let Some(c) = ctx.resume {
         restore(&mut sim, c)?;
+        progress.start_at(sim.time());
         if c.probe_data.len() % table.width() != 0 {
             return Err(Failure::input(format!(
                 "the checkpoint's probe data ({} values) is not whole rows of {}",
@@ -1611,4 +1631,20 @@ fn print_summary(s: &Summary<'_>, out: &Path) {
 /// The default output folder of a scene.
 pub fn default_out(scene: &Scene) -> PathBuf {
     crate::default_out(&scene.name)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::time::Duration;
+
+    /// A resume at 2.25 s of a 3 s run, 0.05 s simulated in 100 s of wall time: 0.7 s left at
+    /// that rate is 1 400 s (measured from t = 0 it read 30 s).
+    #[test]
+    fn time_left_counts_from_where_the_run_started() {
+        let left = time_left(2.25, 3.0, 2.3, Duration::from_secs(100));
+        assert!((left - 1400.0).abs() < 1e-6, "{left}");
+        let fresh = time_left(0.0, 3.0, 1.0, Duration::from_secs(10));
+        assert!((fresh - 20.0).abs() < 1e-9, "{fresh}");
+    }
 }
