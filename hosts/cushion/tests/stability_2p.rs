@@ -5,7 +5,8 @@
 //! volume within 1 %, the air's mass exact, the kinetic energy below the initial potential
 //! energy, and the air's mean pressure within 5 % of the polytropic law of its volume (the
 //! tank's area less the water's, the water's own change bounded by the 1 %).
-//! About 3 minutes in release (164–229 s measured).
+//! About 3 minutes in release (164–229 s measured). Also an air pocket rising through still
+//! water (`docs/reproducers/rising-pocket.toml`) to 0.3 s, about 10 s.
 
 mod sim;
 
@@ -59,4 +60,57 @@ fn the_two_phase_dam_break_through_the_plunge_at_l0_0_02() {
         mean_air.1 - P0,
     );
     assert_stable("2P dam break through the plunge", r);
+}
+
+/// The stability suite's air pocket under water (`docs/reproducers/rising-pocket.toml`: 64 air
+/// particles in 0.3 m of water, out of balance at the start, with the 2P dam break's interface
+/// set) rising through the water, watched every step to 0.3 s, before it reaches the surface
+/// (where it bursts at 0.44 s): the invariants (the pocket's volume is not the tank's
+/// less the water's here, so the polytropic check is left out) and, as a sanity check of the
+/// buoyancy, its centroid higher by at least two spacings (measured: 9.4 cm by 0.3 s).
+#[test]
+fn an_air_pocket_rising_through_water() {
+    let end = 0.3;
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../docs/reproducers/rising-pocket.toml"
+    );
+    let text = std::fs::read_to_string(path).expect("reproducer");
+    let scene =
+        cushion::scene::Scene::parse_with(&text, &[format!("end_time={end}")]).expect("scene");
+    let l0 = scene.spacing;
+    let (mut sim, mut plugins) = sim::simulation_2d(&scene);
+    let air = PhaseId(1);
+    let centroid = |p: &cushion_kernel::particles::Particles<'_, 2>| {
+        let ys: Vec<f64> = (0..p.len())
+            .filter(|&i| p.phase()[i] == air)
+            .map(|i| p.position()[i][1])
+            .collect();
+        ys.iter().sum::<f64>() / ys.len() as f64
+    };
+    let y0 = centroid(sim.particles());
+    let mut watch: Option<Watch<2>> = None;
+    while sim.time() < end - 1e-9 {
+        let t = sim.time();
+        sim.step(&mut plugins)
+            .unwrap_or_else(|e| panic!("step at t = {t:.4} s: {e}"));
+        let p = sim.particles();
+        let gfd = sim.gfd();
+        let watch = watch.get_or_insert_with(|| sim::watch(p, l0));
+        watch.step(
+            p,
+            &|i| gfd.neighbours(i),
+            &|x| x[0] < -1e-9 || x[0] > 0.4 + 1e-9 || x[1] < -1e-9,
+            0.0,
+            None,
+        );
+    }
+    let rise = centroid(sim.particles()) - y0;
+    println!(
+        "rising pocket to {end} s: {} steps, centroid {:.4} m higher",
+        sim.steps(),
+        rise
+    );
+    assert_stable("rising air pocket", watch.expect("watched").report());
+    assert!(rise > 2.0 * l0, "the pocket rose {rise} m");
 }
