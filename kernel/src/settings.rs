@@ -191,6 +191,11 @@ pub struct Shifting {
     /// particle shifted across the interface moves the interface, so the liquid's volume
     /// drifts (measured in the hard-cases note of issue 8).
     pub across_phases: bool,
+    /// `across_phases` for the gas particles only (with `gas`): a gas particle counts every
+    /// phase in its concentration and is shifted freely, away from a crowd of liquid as from one
+    /// of gas; a liquid particle counts its own phase and keeps its shift along the interface,
+    /// so the liquid's volume is not moved into the gas. No effect with `across_phases` set.
+    pub gas_across_phases: bool,
 }
 
 impl Default for Shifting {
@@ -201,6 +206,7 @@ impl Default for Shifting {
             max_shift: 0.1,
             gas: false,
             across_phases: false,
+            gas_across_phases: false,
         }
     }
 }

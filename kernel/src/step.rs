@@ -2083,7 +2083,8 @@ impl<'a, const D: usize, S: LinearSolver> Simulation<'a, D, S> {
     /// `Shifting::gas` is set; the concentration
     /// counts neighbours of the particle's own phase, and a particle next to another phase is
     /// treated like a free-surface particle (its shift is kept along the interface), unless
-    /// `Shifting::across_phases` is set (every phase counts, only the free surface bounds).
+    /// `Shifting::across_phases` is set (every phase counts, only the free surface bounds), or
+    /// for a gas particle `Shifting::gas_across_phases`.
     /// Pass 1 puts ∇C of every particle in the first half of `work.shift`; pass 2 turns it into
     /// the shift, in the second half; pass 3 applies it. `old_position` keeps `r^k` for the
     /// plugins' `constrain`.
@@ -2098,13 +2099,17 @@ impl<'a, const D: usize, S: LinearSolver> Simulation<'a, D, S> {
         let n_cap = self.work.shift.len() / 2;
         let p = self.particles.position_all();
         let phase = self.particles.phase_all();
-        let across = sh.across_phases;
+        // Whether i counts every phase and is shifted freely next to another.
+        let gas_across = sh.gas_across_phases && sh.gas;
+        let settings = &self.settings;
+        let across =
+            |i: usize| sh.across_phases || gas_across && is_gas_phase(settings.phase(phase[i]));
         // Whether j counts in i's concentration (and its bounding normal).
         let one_way = self.settings.droplet_one_way;
         let particles = &self.particles;
         let counts = |i: usize, j: usize| {
             phase[j] == phase[i]
-                || across
+                || across(i)
                     && !(one_way && (is_droplet_of(particles, i) || is_droplet_of(particles, j)))
         };
         for i in 0..n {
@@ -2135,7 +2140,7 @@ impl<'a, const D: usize, S: LinearSolver> Simulation<'a, D, S> {
         // On the free surface or (unless shifted across phases) next to another phase.
         let bounding = |i: usize| {
             flags[i].contains(ParticleFlags::FREE_SURFACE)
-                || !across
+                || !across(i)
                     && self
                         .gfd
                         .neighbours(i)

@@ -125,6 +125,9 @@ pub fn settings<const D: usize>(scene: &Scene) -> StepSettings<D> {
     if let Some(a) = n.shift_across_phases {
         s.shifting.across_phases = a;
     }
+    if let Some(a) = n.shift_gas_across_phases {
+        s.shifting.gas_across_phases = a;
+    }
     if let Some(a) = n.shifting_coefficient {
         s.shifting.coefficient = a;
     }

@@ -685,6 +685,11 @@ pub struct Numerics {
     /// see `Shifting::across_phases`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub shift_across_phases: Option<bool>,
+    /// `shift_across_phases` for the gas particles only (with `shift_gas`): a gas particle
+    /// counts every phase and is shifted freely next to the liquid; the liquid keeps to its own
+    /// (default false; see `Shifting::gas_across_phases`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub shift_gas_across_phases: Option<bool>,
     /// With the `shifting` effect: the coefficient A of the shift `D = A h |v| Δt` (default 2,
     /// Lind et al. use 1–6; at most 10; see `Shifting::coefficient`).
     #[serde(default, skip_serializing_if = "Option::is_none")]

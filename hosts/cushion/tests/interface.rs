@@ -165,6 +165,60 @@ fn gas_smoothing_changes_only_the_gas_and_evens_it() {
     assert!(rms[1] < rms[0], "{rms:?}");
 }
 
+/// `numerics.shift_gas_across_phases` shifts the gas particles as `shift_across_phases` does
+/// and the water as without it: one step of the collapsing step with shifting (the gas shifted
+/// too) leaves every water particle where it is without across-phase shifting, bit for bit,
+/// and moves some air particle; full across-phase shifting moves water particles as well.
+#[test]
+fn gas_across_phase_shifting_moves_only_the_gas() {
+    let scene = reproducer("two-layer-step.toml");
+    let one_step = [
+        r#"effects=["gravity","viscosity","second-phase","compressibility","shifting"]"#,
+        "numerics.shift_gas=true",
+        "numerics.cross_phase_radius=3.1",
+        r#"time_step={rule="fixed",dt=1e-3}"#,
+        "end_time=1e-3",
+        "output.frame_every=1e-3",
+    ];
+    let run = |tag: &str, extra: Option<&str>| {
+        let mut sets = one_step.to_vec();
+        sets.extend(extra);
+        let (out, _, _) = run_completed(scene.to_str().expect("path"), tag, &sets);
+        last_frame(&out, &["position", "phase"])
+    };
+    let own = run("interface_shift_own", None);
+    let gas = run(
+        "interface_shift_gas_across",
+        Some("numerics.shift_gas_across_phases=true"),
+    );
+    let all = run(
+        "interface_shift_all_across",
+        Some("numerics.shift_across_phases=true"),
+    );
+    let phase = &own[1];
+    let components = own[0].len() / phase.len();
+    let moved = |a: &[f64], b: &[f64], wanted: f64| {
+        (0..phase.len())
+            .filter(|&k| phase[k] == wanted)
+            .filter(|&k| {
+                let range = k * components..(k + 1) * components;
+                a[range.clone()] != b[range]
+            })
+            .count()
+    };
+    let (water_gas, air_gas) = (moved(&own[0], &gas[0], 0.0), moved(&own[0], &gas[0], 1.0));
+    let water_all = moved(&own[0], &all[0], 0.0);
+    println!(
+        "moved against own-phase shifting: gas-only across {water_gas} water, {air_gas} air; across {water_all} water"
+    );
+    assert_eq!(water_gas, 0, "the water is shifted as without");
+    assert!(air_gas > 0, "the air's shift counts the water");
+    assert!(
+        water_all > 0,
+        "full across-phase shifting moves the water too"
+    );
+}
+
 /// `numerics.relaxation_time` sets each step's α to Δt/τ: with τ = 0.1 s, 3 ms of the
 /// collapsing step (water and air, mixed source, the gas rows' pull included) at Δt = 1 ms give
 /// the fixed α = 0.01's particles bit for bit, and at Δt = 0.5 ms α = 0.005's, not 0.01's.
