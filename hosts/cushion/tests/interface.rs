@@ -100,6 +100,21 @@ fn the_collapsing_step_under_air_runs_with_the_interface_switches() {
     );
 }
 
+/// One step (Δt = 1 ms) of the collapsing step with `sets` and `extra`: the named arrays of
+/// the frame after it.
+fn one_step(tag: &str, sets: &[&str], extra: Option<&str>, names: &[&str]) -> Vec<Vec<f64>> {
+    let scene = reproducer("two-layer-step.toml");
+    let mut all = sets.to_vec();
+    all.extend([
+        r#"time_step={rule="fixed",dt=1e-3}"#,
+        "end_time=1e-3",
+        "output.frame_every=1e-3",
+    ]);
+    all.extend(extra);
+    let (out, _, _) = run_completed(scene.to_str().expect("path"), tag, &all);
+    last_frame(&out, names)
+}
+
 /// `numerics.gas_smoothing` changes gas velocities only: one step of the collapsing step (no
 /// across-phase shifting, so nothing the gas does reaches the water within the step) with and
 /// without it leaves every water particle's velocity and position bit for bit the same, moves
@@ -108,18 +123,9 @@ fn the_collapsing_step_under_air_runs_with_the_interface_switches() {
 /// step's projection).
 #[test]
 fn gas_smoothing_changes_only_the_gas_and_evens_it() {
-    let scene = reproducer("two-layer-step.toml");
-    let one_step = [
-        r#"effects=["gravity","viscosity","second-phase","compressibility"]"#,
-        r#"time_step={rule="fixed",dt=1e-3}"#,
-        "end_time=1e-3",
-        "output.frame_every=1e-3",
-    ];
+    let sets = [r#"effects=["gravity","viscosity","second-phase","compressibility"]"#];
     let run = |tag: &str, extra: Option<&str>| {
-        let mut sets = one_step.to_vec();
-        sets.extend(extra);
-        let (out, _, _) = run_completed(scene.to_str().expect("path"), tag, &sets);
-        last_frame(&out, &["velocity", "position", "phase"])
+        one_step(tag, &sets, extra, &["velocity", "position", "phase"])
     };
     let plain = run("interface_smoothing_off", None);
     let smoothed = run("interface_smoothing_on", Some("numerics.gas_smoothing=0.5"));
@@ -171,21 +177,12 @@ fn gas_smoothing_changes_only_the_gas_and_evens_it() {
 /// and moves some air particle; full across-phase shifting moves water particles as well.
 #[test]
 fn gas_across_phase_shifting_moves_only_the_gas() {
-    let scene = reproducer("two-layer-step.toml");
-    let one_step = [
+    let sets = [
         r#"effects=["gravity","viscosity","second-phase","compressibility","shifting"]"#,
         "numerics.shift_gas=true",
         "numerics.cross_phase_radius=3.1",
-        r#"time_step={rule="fixed",dt=1e-3}"#,
-        "end_time=1e-3",
-        "output.frame_every=1e-3",
     ];
-    let run = |tag: &str, extra: Option<&str>| {
-        let mut sets = one_step.to_vec();
-        sets.extend(extra);
-        let (out, _, _) = run_completed(scene.to_str().expect("path"), tag, &sets);
-        last_frame(&out, &["position", "phase"])
-    };
+    let run = |tag: &str, extra: Option<&str>| one_step(tag, &sets, extra, &["position", "phase"]);
     let own = run("interface_shift_own", None);
     let gas = run(
         "interface_shift_gas_across",
