@@ -617,14 +617,44 @@ struct Summary<'a> {
     memory: Option<MemorySummary>,
 }
 
-/// Gas particles slowed to the speed limit: particle-steps in all, steps in which any was, and
-/// the first time one was.
-#[derive(Serialize)]
-struct SpeedLimited {
-    limit_m_per_s: f64,
+/// Particles a rule acted on over the run: particle-steps in all, steps in which it acted on
+/// any, and the first time it did.
+#[derive(Clone, Copy, Default, Serialize)]
+struct Counted {
     particle_steps: u64,
     steps: u64,
     first_at_s: Option<f64>,
+}
+
+impl Counted {
+    /// `count` particles at step time `t`.
+    fn add(&mut self, count: usize, t: f64) {
+        if count > 0 {
+            self.particle_steps += count as u64;
+            self.steps += 1;
+            self.first_at_s.get_or_insert(t);
+        }
+    }
+
+    /// "N particle-steps {what} in M of `steps` steps, the first at t = … s".
+    fn describe(&self, what: &str, steps: u64) -> String {
+        format!(
+            "{} particle-steps {what} in {} of {steps} steps{}",
+            self.particle_steps,
+            self.steps,
+            self.first_at_s
+                .map(|t| format!(", the first at t = {t:.4} s"))
+                .unwrap_or_default()
+        )
+    }
+}
+
+/// Gas particles slowed to the speed limit.
+#[derive(Serialize)]
+struct SpeedLimited {
+    limit_m_per_s: f64,
+    #[serde(flatten)]
+    counted: Counted,
 }
 
 /// Cavity rim particles that faced no gas, held at the cavity pressure (`StepReport::
@@ -632,9 +662,8 @@ struct SpeedLimited {
 /// gas's mean pressure and that cavity pressure in such a step (Pa).
 #[derive(Serialize)]
 struct CavityRim {
-    particle_steps: u64,
-    steps: u64,
-    first_at_s: Option<f64>,
+    #[serde(flatten)]
+    counted: Counted,
     largest_gap_pa: f64,
 }
 
@@ -643,9 +672,8 @@ struct CavityRim {
 #[derive(Serialize)]
 struct WallGuarded {
     gap_l0: f64,
-    particle_steps: u64,
-    steps: u64,
-    first_at_s: Option<f64>,
+    #[serde(flatten)]
+    counted: Counted,
 }
 
 /// Kinetic energy changed by the corrector's stages, and the mechanical energy changed by
@@ -804,15 +832,9 @@ struct Totals {
     mps_rows: PerStepCount,
     droplets: PerStepCount,
     bubbles: PerStepCount,
-    limited: u64,
-    limited_steps: u64,
-    first_limited: Option<f64>,
-    constrained: u64,
-    constrained_steps: u64,
-    first_constrained: Option<f64>,
-    cavity_rows: u64,
-    cavity_steps: u64,
-    first_cavity: Option<f64>,
+    limited: Counted,
+    constrained: Counted,
+    cavity_rows: Counted,
     largest_cavity_gap: f64,
     level_shift: f64,
     largest_level_shift: f64,
@@ -839,20 +861,10 @@ impl Totals {
         self.mps_rows.add(r.replaced_rows);
         self.droplets.add(r.droplets);
         self.bubbles.add(r.bubbles);
-        if r.speed_limited > 0 {
-            self.limited += r.speed_limited as u64;
-            self.limited_steps += 1;
-            self.first_limited.get_or_insert(r.time);
-        }
-        if r.constrained > 0 {
-            self.constrained += r.constrained as u64;
-            self.constrained_steps += 1;
-            self.first_constrained.get_or_insert(r.time);
-        }
+        self.limited.add(r.speed_limited, r.time);
+        self.constrained.add(r.constrained, r.time);
+        self.cavity_rows.add(r.cavity_rows, r.time);
         if r.cavity_rows > 0 {
-            self.cavity_rows += r.cavity_rows as u64;
-            self.cavity_steps += 1;
-            self.first_cavity.get_or_insert(r.time);
             self.largest_cavity_gap = self.largest_cavity_gap.max(r.cavity_gap);
         }
         let liquid = r.projection_energy - r.projection_energy_gas;
@@ -1190,7 +1202,7 @@ fn drive<const D: usize, S: LinearSolver, B: Boundary<D>>(
                         r.time
                     ));
                 }
-                if r.speed_limited > 0 && totals.limited == 0 {
+                if r.speed_limited > 0 && totals.limited.particle_steps == 0 {
                     progress.note(&format!(
                         "t = {:.4} s: {} gas particle(s) slowed to numerics.gas_speed_limit; the summary counts them",
                         r.time, r.speed_limited
@@ -1407,22 +1419,16 @@ fn drive<const D: usize, S: LinearSolver, B: Boundary<D>>(
         bubbles: (sim.settings().bubble_below > 0).then(|| totals.bubbles.per_step(steps)),
         gas_speed_limited: sim.settings().gas_speed_limit.map(|limit| SpeedLimited {
             limit_m_per_s: limit,
-            particle_steps: totals.limited,
-            steps: totals.limited_steps,
-            first_at_s: totals.first_limited,
+            counted: totals.limited,
         }),
         wall_guard: scene.walls.guard.map(|gap| WallGuarded {
             gap_l0: gap,
-            particle_steps: totals.constrained,
-            steps: totals.constrained_steps,
-            first_at_s: totals.first_constrained,
+            counted: totals.constrained,
         }),
         cavity_rim: (scene.has(Effect::FreeSurface)
             && scene.phases.iter().any(|p| p.gas.is_some()))
         .then_some(CavityRim {
-            particle_steps: totals.cavity_rows,
-            steps: totals.cavity_steps,
-            first_at_s: totals.first_cavity,
+            counted: totals.cavity_rows,
             largest_gap_pa: totals.largest_cavity_gap,
         }),
         energy_budget: {
@@ -1501,38 +1507,21 @@ fn print_summary(s: &Summary<'_>, out: &Path) {
         println!("error: {e}");
     }
     if let Some(l) = &s.gas_speed_limited {
-        println!(
-            "gas speed limit {} m/s: {} particle-steps slowed in {} of {} steps{}",
-            l.limit_m_per_s,
-            l.particle_steps,
-            l.steps,
-            s.steps,
-            l.first_at_s
-                .map(|t| format!(", the first at t = {t:.4} s"))
-                .unwrap_or_default()
-        );
+        let counted = l.counted.describe("slowed", s.steps);
+        println!("gas speed limit {} m/s: {counted}", l.limit_m_per_s);
     }
     if let Some(g) = &s.wall_guard {
-        println!(
-            "wall guard {} L0: {} particle-steps put back in {} of {} steps{}",
-            g.gap_l0,
-            g.particle_steps,
-            g.steps,
-            s.steps,
-            g.first_at_s
-                .map(|t| format!(", the first at t = {t:.4} s"))
-                .unwrap_or_default()
-        );
+        let counted = g.counted.describe("put back", s.steps);
+        println!("wall guard {} L0: {counted}", g.gap_l0);
     }
-    if let Some(c) = s.cavity_rim.as_ref().filter(|c| c.particle_steps > 0) {
+    if let Some(c) = s
+        .cavity_rim
+        .as_ref()
+        .filter(|c| c.counted.particle_steps > 0)
+    {
+        let counted = c.counted.describe("held at the cavity pressure", s.steps);
         println!(
-            "cavity rims facing no gas: {} particle-steps held at the cavity pressure in {} of {} steps{}, at most {:.0} Pa under the gas's mean",
-            c.particle_steps,
-            c.steps,
-            s.steps,
-            c.first_at_s
-                .map(|t| format!(", the first at t = {t:.4} s"))
-                .unwrap_or_default(),
+            "cavity rims facing no gas: {counted}, at most {:.0} Pa under the gas's mean",
             c.largest_gap_pa
         );
     }
