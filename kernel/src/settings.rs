@@ -314,6 +314,10 @@ pub struct StepSettings<const D: usize> {
     /// every neighbour within re. The density-averaged operators of Eqs. 12–13 are consistent
     /// only for a cross-phase pair that straddles the interface midway.
     pub cross_phase_radius: Option<f64>,
+    /// The cross-phase radius of the gas rows, where it differs from `cross_phase_radius`
+    /// (which then applies to liquid rows only), in units of L0; `f64::INFINITY` keeps every
+    /// neighbour. `None` (default): the same for every row.
+    pub gas_cross_phase_radius: Option<f64>,
     /// The velocity divergence of the PPE source sums over neighbours of the particle's own
     /// phase only. Off by default: the gradient coefficients were fitted with every neighbour,
     /// so dropping some breaks their consistency (Σ G_j h_j = 1); measured on the 1D water
@@ -511,6 +515,7 @@ impl<const D: usize> StepSettings<D> {
             predicted_pull: false,
             pressure_theta: 1.0,
             cross_phase_radius: Some(1.5),
+            gas_cross_phase_radius: None,
             phase_divergence: false,
             gas_orthant_tolerance: Some(1e-9),
             gas_ghost_density: true,
@@ -680,6 +685,16 @@ impl<const D: usize> StepSettings<D> {
                 self.shifting.max_shift,
                 "a value in (0, 0.5] (units of L0)",
             );
+        }
+        for (name, radius) in [
+            ("cross_phase_radius", self.cross_phase_radius),
+            ("gas_cross_phase_radius", self.gas_cross_phase_radius),
+        ] {
+            if let Some(r) = radius
+                && (r.is_nan() || r <= 0.0)
+            {
+                return bad(name, r, "a positive radius (units of L0)");
+            }
         }
         if !(self.pressure_theta >= 0.5 && self.pressure_theta <= 1.0) {
             return bad("pressure_theta", self.pressure_theta, "a value in [0.5, 1]");

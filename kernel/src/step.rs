@@ -115,6 +115,8 @@ fn mechanical_energy<const D: usize>(
 struct PhaseSelection<'p, 'a, const D: usize> {
     phase: &'p [crate::particles::PhaseId],
     reach: Option<f64>,
+    /// The gas rows' reach, where it differs from `reach`.
+    gas_reach: Option<f64>,
     settings: &'p StepSettings<D>,
     particles: &'p Particles<'a, D>,
 }
@@ -128,8 +130,14 @@ impl<const D: usize> crate::gfd::Selection for PhaseSelection<'_, '_, D> {
         {
             return false;
         }
-        self.reach
-            .is_none_or(|reach| self.phase[i] == self.phase[j] || r <= reach)
+        if self.phase[i] == self.phase[j] {
+            return true;
+        }
+        let reach = match self.gas_reach {
+            Some(gas) if is_gas_phase(self.settings.phase(self.phase[i])) => Some(gas),
+            _ => self.reach,
+        };
+        reach.is_none_or(|reach| r <= reach)
     }
 
     fn orthant_tolerance(&self, i: usize) -> Option<f64> {
@@ -922,9 +930,14 @@ impl<'a, const D: usize, S: LinearSolver> Simulation<'a, D, S> {
             .settings
             .cross_phase_radius
             .map(|radius| radius * self.settings.spacing);
+        let gas_reach = self
+            .settings
+            .gas_cross_phase_radius
+            .map(|radius| radius * self.settings.spacing);
         let select = PhaseSelection {
             phase,
             reach,
+            gas_reach,
             settings: &self.settings,
             particles: &self.particles,
         };

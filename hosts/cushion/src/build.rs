@@ -115,6 +115,13 @@ pub fn settings<const D: usize>(scene: &Scene) -> StepSettings<D> {
         // At or past the largest support a stencil is enlarged to, nothing is left out.
         s.cross_phase_radius = (r * l0 < s.gfd.max_support).then_some(r);
     }
+    if let Some(r) = n.gas_cross_phase_radius {
+        s.gas_cross_phase_radius = Some(if r * l0 < s.gfd.max_support {
+            r
+        } else {
+            f64::INFINITY
+        });
+    }
     if let Some(d) = n.phase_density {
         s.phase_density = match d {
             PhaseDensityKind::AllPhases => PhaseDensity::AllPhases,

@@ -676,6 +676,11 @@ pub struct Numerics {
     /// `StepSettings::cross_phase_radius`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub cross_phase_radius: Option<f64>,
+    /// The gas rows' cross-phase radius in L0, where it differs from `cross_phase_radius`
+    /// (then the liquid rows' only); 3.1 or more keeps every neighbour (default: the same;
+    /// see `StepSettings::gas_cross_phase_radius`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub gas_cross_phase_radius: Option<f64>,
     /// Which neighbours the density sum of Eq. 6 counts: `own-phase-liquids` (default),
     /// `all-phases` (the paper's Eq. 6) or `own-phase` (see `StepSettings::phase_density`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -1587,14 +1592,19 @@ impl Scene {
         {
             e.add("numerics.shifting_coefficient", a, "must be in [0, 10]");
         }
-        if let Some(r) = n.cross_phase_radius
-            && !(r.is_finite() && (1.0..=10.0).contains(&r))
-        {
-            e.add(
-                "numerics.cross_phase_radius",
-                r,
-                "must be in [1, 10] L0 (3.1 or more keeps every neighbour)",
-            );
+        for (name, radius) in [
+            ("numerics.cross_phase_radius", n.cross_phase_radius),
+            ("numerics.gas_cross_phase_radius", n.gas_cross_phase_radius),
+        ] {
+            if let Some(r) = radius
+                && !(r.is_finite() && (1.0..=10.0).contains(&r))
+            {
+                e.add(
+                    name,
+                    r,
+                    "must be in [1, 10] L0 (3.1 or more keeps every neighbour)",
+                );
+            }
         }
         for (name, v) in [
             ("numerics.orthant_tolerance", n.orthant_tolerance),

@@ -11,6 +11,9 @@
 //! and a cavity's rim (`[free_surface] regions`) takes the pressure the issue's rules give it.
 
 mod common;
+// Only the simulation builder is used here.
+#[allow(dead_code)]
+mod sim;
 
 use std::path::{Path, PathBuf};
 
@@ -214,6 +217,49 @@ fn gas_across_phase_shifting_moves_only_the_gas() {
         water_all > 0,
         "full across-phase shifting moves the water too"
     );
+}
+
+/// `numerics.gas_cross_phase_radius` widens the gas rows' stencils only: one step of the
+/// collapsing step (on the lattice) with it at 3.1 and `cross_phase_radius` at its 1.5 leaves
+/// air rows fitted on water neighbours beyond 1.5 L0 and no water row on an air neighbour
+/// beyond 1.5 L0 (a neighbour out of a fit has zero coefficients).
+#[test]
+fn the_gas_rows_own_cross_phase_radius_widens_only_theirs() {
+    let text = std::fs::read_to_string(reproducer("two-layer-step.toml")).expect("reproducer");
+    // Fitted pairs of different phases beyond 1.5 L0 after one step, by the row's phase
+    // (water, air).
+    let far = |extra: &[&str]| {
+        let mut overrides = vec![r#"time_step={rule="fixed",dt=1e-3}"#.to_string()];
+        overrides.extend(extra.iter().map(|s| s.to_string()));
+        let scene = cushion::scene::Scene::parse_with(&text, &overrides).expect("scene");
+        let l0 = scene.spacing;
+        let (mut sim, mut plugins) = sim::simulation_2d(&scene);
+        sim.step(&mut plugins).expect("one step");
+        let (p, gfd) = (sim.particles(), sim.gfd());
+        let (points, phase) = (p.position_all(), p.phase_all());
+        let mut far = [0; 2];
+        for i in 0..p.len() {
+            let fitted = gfd.neighbours(i).iter().zip(gfd.gradient_coefficients(i));
+            for (&j, g) in fitted {
+                let j = j as usize;
+                let r = (points[j] - points[i]).norm();
+                if phase[j] != phase[i] && g.norm() > 0.0 && r > 1.5 * l0 {
+                    far[phase[i].0 as usize] += 1;
+                }
+            }
+        }
+        far
+    };
+    let same = far(&[]);
+    let gas = far(&["numerics.gas_cross_phase_radius=3.1"]);
+    println!(
+        "cross-phase pairs fitted beyond 1.5 L0: water rows {} / {}, air rows {} / {} \
+         (the same radius / the gas rows' 3.1)",
+        same[0], gas[0], same[1], gas[1]
+    );
+    assert_eq!(same, [0, 0], "1.5 L0 for every row");
+    assert_eq!(gas[0], 0, "the water rows keep the first layer");
+    assert!(gas[1] > 0, "the air rows reach the water beyond it");
 }
 
 /// `numerics.relaxation_time` sets each step's α to Δt/τ: with τ = 0.1 s, 3 ms of the
