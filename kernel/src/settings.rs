@@ -315,8 +315,9 @@ pub struct StepSettings<const D: usize> {
     /// only for a cross-phase pair that straddles the interface midway.
     pub cross_phase_radius: Option<f64>,
     /// The cross-phase radius of the gas rows, where it differs from `cross_phase_radius`
-    /// (which then applies to liquid rows only), in units of L0; `f64::INFINITY` keeps every
-    /// neighbour. `None` (default): the same for every row.
+    /// (which then applies to liquid rows only), in units of L0; at or past the largest support
+    /// (`GfdSettings::max_support`) it keeps every neighbour. `None` (default): the same for
+    /// every row.
     pub gas_cross_phase_radius: Option<f64>,
     /// The velocity divergence of the PPE source sums over neighbours of the particle's own
     /// phase only. Off by default: the gradient coefficients were fitted with every neighbour,
