@@ -115,10 +115,8 @@ pub fn settings<const D: usize>(scene: &Scene) -> StepSettings<D> {
         // At or past the largest support a stencil is enlarged to, nothing is left out.
         s.cross_phase_radius = (r * l0 < s.gfd.max_support).then_some(r);
     }
-    if n.gas_cross_phase_radius.is_some() {
-        // Past the largest support the fit weights are zero anyway: nothing more is left out.
-        s.gas_cross_phase_radius = n.gas_cross_phase_radius;
-    }
+    // Past the largest support the fit weights are zero anyway: nothing more is left out.
+    s.gas_cross_phase_radius = n.gas_cross_phase_radius;
     if let Some(d) = n.phase_density {
         s.phase_density = match d {
             PhaseDensityKind::AllPhases => PhaseDensity::AllPhases,
