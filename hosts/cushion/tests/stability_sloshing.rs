@@ -15,7 +15,10 @@
 //! volume 0.104 %, pocket within 0.00 % of the law, the water's largest speed 0.060 m/s, the
 //! pocket −131 … +48 Pa gauge; with its wall guard at 0.3 L0 (session 17): closest pair
 //! 0.894 L0, water volume 0.002 %, the water's largest speed 0.0071 m/s, the pocket −99 … 0 Pa
-//! gauge. About 1–2 minutes in release.
+//! gauge; with the scene's interface set (session 21; measured in session 20 with the set written
+//! into the scene, the same solver): closest pair 0.894 L0, water volume 0.002 %, pocket within
+//! 0.00 %, the water's largest speed 0.0069 m/s, the pocket −98 … 0 Pa gauge. About 2–5
+//! minutes in release.
 //!
 //! **Moving, through the first impacts**: the scene as it is, to 4.5 s, through the bore's first
 //! impact on the left tank's right wall over the channel (P_W2 0.81 kPa at 3.25 s, 0.02 s
@@ -25,8 +28,11 @@
 //! 0.80 %, closest pair 0.537 L0, pocket within 0.01 % of the law, kinetic energy ≤ 0.072 of the
 //! budget; 9 000 steps, 165 s here with three other runs (to 3.5 s: 0.43 %, 0.647 L0). With the
 //! guard at 0.5 L0 it held only to 3.5 s (0.74 %, 0.585 L0): the volume was 0.97 % off by
-//! 4.0 s and 1.23 % by 4.375 s. The paper's violent impact at ≈ 6.4 s is not reached in the
-//! suite (the scene's runs end at 6.74–7.80 s at this resolution). About 2–3 minutes in release.
+//! 4.0 s and 1.23 % by 4.375 s. With the scene's interface set (session 21): water volume
+//! within 0.771 %, closest pair 0.554 L0, pocket within 0.02 %, kinetic energy ≤ 0.071 of the
+//! budget; 9 000 steps, 284 s here among four runs. The paper's violent impact at ≈ 6.4 s is not
+//! reached in the suite: it stops where the volume still holds (below). About 2–5 minutes in
+//! release.
 //!
 //! The drift is the water's particles spreading, not the estimate: the volume grows (+1.49 %
 //! at 4.5 s), and the mean ρ*/ρ₀ of the particles two neighbour layers from any free surface or
