@@ -94,6 +94,11 @@ pub struct Checkpoint {
     pub number_density: Vec<f64>,
     /// Flags.
     pub flags: Vec<u8>,
+    /// Phases, one per particle: after `numerics.retire_outside` has removed particles the
+    /// others are no longer in the scene's order. Absent in older checkpoints (their particles
+    /// are then the scene's as built).
+    #[serde(default)]
+    pub phase: Vec<u8>,
     /// Last corrector's ∇p/ρ, D per particle.
     pub old_gradient: Vec<f64>,
     /// The last step's predicted positions, D per particle.
@@ -112,7 +117,6 @@ pub struct Checkpoint {
     pub ghost_pressure: Vec<f64>,
     /// … whether each counts in the density.
     pub ghost_in_density: Vec<bool>,
-    /// Probe rows so far.
     /// Probe rows so far, flat: t and the probes' values per row.
     pub probe_data: Vec<f64>,
     /// Frames so far (time, file).
@@ -278,6 +282,7 @@ fn checkpoint<const D: usize, S: LinearSolver>(
         mass: st.mass.to_vec(),
         number_density: st.number_density.to_vec(),
         flags: st.flags.iter().map(|f| f.0).collect(),
+        phase: sim.particles().phase().iter().map(|p| p.0).collect(),
         old_gradient: flatten(st.old_gradient),
         predicted: flatten(st.predicted),
         density: st.density.to_vec(),
@@ -314,10 +319,74 @@ fn checkpoint<const D: usize, S: LinearSolver>(
     output::commit(&path)
 }
 
+/// Lay the scene's particles out as the checkpoint's: the count and each slot's phase (and
+/// the phase's rest density) where retired particles changed them; the rest of the state is
+/// [`Simulation::restore`]'s.
+fn match_particles<const D: usize, S: LinearSolver>(
+    sim: &mut Simulation<'_, D, S>,
+    c: &Checkpoint,
+) -> Result<(), Failure> {
+    let particles = sim.particles_mut();
+    let n = c.phase.len();
+    if n == 0
+        || (n == particles.len()
+            && c.phase
+                .iter()
+                .zip(particles.phase())
+                .all(|(a, b)| *a == b.0))
+    {
+        return Ok(());
+    }
+    if n > particles.len() {
+        return Err(Failure::input(format!(
+            "the checkpoint has {n} particles, more than its scene's {}",
+            particles.len()
+        )));
+    }
+    if c.position.len() != n * D || c.velocity.len() != n * D {
+        return Err(Failure::input(format!(
+            "the checkpoint's positions and velocities are not {D} values for each of its {n} particles"
+        )));
+    }
+    let mut rest_density = [None; cushion_kernel::settings::MAX_PHASES];
+    for (phase, rho0) in particles.phase().iter().zip(particles.rest_density()) {
+        if let Some(slot) = rest_density.get_mut(phase.0 as usize) {
+            *slot = Some(*rho0);
+        }
+    }
+    particles.clear();
+    for (i, &phase) in c.phase.iter().enumerate() {
+        let rho0 = rest_density
+            .get(phase as usize)
+            .copied()
+            .flatten()
+            .ok_or_else(|| {
+                Failure::input(format!(
+                    "the checkpoint's particle {i} is of phase {phase}, which its scene has no particle of"
+                ))
+            })?;
+        let p = cushion_kernel::particles::NewParticle {
+            position: cushion_kernel::Vector::<D>::from_column_slice(
+                &c.position[i * D..(i + 1) * D],
+            ),
+            velocity: cushion_kernel::Vector::<D>::from_column_slice(
+                &c.velocity[i * D..(i + 1) * D],
+            ),
+            phase: cushion_kernel::particles::PhaseId(phase),
+            rest_density: rho0,
+        };
+        particles
+            .push(p)
+            .map_err(|_| Failure::input("the checkpoint's particles exceed the capacity"))?;
+    }
+    Ok(())
+}
+
 fn restore<const D: usize, S: LinearSolver>(
     sim: &mut Simulation<'_, D, S>,
     c: &Checkpoint,
 ) -> Result<(), Failure> {
+    match_particles(sim, c)?;
     let flags: Vec<ParticleFlags> = c.flags.iter().map(|&f| ParticleFlags(f)).collect();
     let (position, velocity, old_gradient, predicted) = (
         unflatten::<D>(&c.position),

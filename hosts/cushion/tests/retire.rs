@@ -89,3 +89,61 @@ fn without_retirement_leaving_the_domain_stops_the_run() {
     assert!(e.contains("outside the neighbour-search domain"), "{e}");
     assert!(s.get("retired").is_none(), "{}", s["retired"]);
 }
+
+/// A run that has retired particles resumes from its checkpoint bit for bit: the checkpoint
+/// carries each particle's phase, and the scene's particles are laid out as the checkpoint's
+/// (a checkpoint with fewer particles than its scene used to be refused).
+#[test]
+fn a_run_with_retired_particles_resumes_bit_for_bit() {
+    let dir = scratch("retire_resume");
+    let retire = "numerics.retire_outside=true";
+    let (o, whole) = run(&dir, &[retire, "output.frame_every=0"]);
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stdout)
+    );
+    assert_eq!(whole["retired"]["water"]["particles"], 20);
+    let probes = |d: &Path| std::fs::read_to_string(d.join("probes.csv")).expect("probes");
+    let whole_probes = probes(&dir.join("out"));
+
+    let part = dir.join("part");
+    let scene = dir.join("thrown.toml");
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_cushion"))
+        .args(["run", scene.to_str().expect("path"), "--out"])
+        .arg(&part)
+        .args([
+            "--set",
+            retire,
+            "--set",
+            "output.frame_every=0",
+            "--set",
+            "end_time=0.3",
+        ])
+        .args(["--checkpoint-every", "0.3"])
+        .output()
+        .expect("cushion runs");
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let checkpoint = part.join("checkpoint.json");
+    let c: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&checkpoint).expect("checkpoint"))
+            .expect("checkpoint is JSON");
+    assert_eq!(
+        c["phase"].as_array().expect("phases").len(),
+        750,
+        "after the retirement"
+    );
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_cushion"))
+        .arg("resume")
+        .arg(&checkpoint)
+        .args(["--set", "end_time=0.4"])
+        .output()
+        .expect("cushion runs");
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(probes(&part), whole_probes, "probes bit for bit");
+    println!(
+        "resumed at step {} with 750 of 770 particles: probes identical to the uninterrupted run",
+        c["steps"]
+    );
+}
