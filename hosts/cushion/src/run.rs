@@ -99,6 +99,10 @@ pub struct Checkpoint {
     /// are then the scene's as built).
     #[serde(default)]
     pub phase: Vec<u8>,
+    /// Particles retired so far, by phase index (the summary's `retired` counts the whole
+    /// run); absent in older checkpoints.
+    #[serde(default)]
+    pub retired: Vec<usize>,
     /// Last corrector's ∇p/ρ, D per particle.
     pub old_gradient: Vec<f64>,
     /// The last step's predicted positions, D per particle.
@@ -264,6 +268,7 @@ fn checkpoint<const D: usize, S: LinearSolver>(
     frames: &[(f64, String)],
     next_frame: f64,
     snapshots_taken: usize,
+    retired: &[usize],
 ) -> Result<(), Failure> {
     let st = sim.state();
     let ghosts: Vec<cushion_kernel::particles::Ghost<D>> = sim.ghosts().collect();
@@ -283,6 +288,7 @@ fn checkpoint<const D: usize, S: LinearSolver>(
         number_density: st.number_density.to_vec(),
         flags: st.flags.iter().map(|f| f.0).collect(),
         phase: sim.particles().phase().iter().map(|p| p.0).collect(),
+        retired: retired.to_vec(),
         old_gradient: flatten(st.old_gradient),
         predicted: flatten(st.predicted),
         density: st.density.to_vec(),
@@ -1218,6 +1224,9 @@ fn drive<const D: usize, S: LinearSolver, B: Boundary<D>>(
     let take_frames = frame_every > 0.0;
     if let Some(c) = ctx.resume {
         restore(&mut sim, c)?;
+        for (total, &k) in totals.retired.iter_mut().zip(&c.retired) {
+            *total = k;
+        }
         progress.start_at(sim.time());
         if c.probe_data.len() % table.width() != 0 {
             return Err(Failure::input(format!(
@@ -1342,6 +1351,7 @@ fn drive<const D: usize, S: LinearSolver, B: Boundary<D>>(
                 &writer.frames,
                 next_frame,
                 next_snapshot,
+                &totals.retired,
             )?;
             next_checkpoint = Some((t / every).floor() * every + every);
         }

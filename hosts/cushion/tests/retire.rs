@@ -91,13 +91,25 @@ fn without_retirement_leaving_the_domain_stops_the_run() {
 }
 
 /// A run that has retired particles resumes from its checkpoint bit for bit: the checkpoint
-/// carries each particle's phase, and the scene's particles are laid out as the checkpoint's
-/// (a checkpoint with fewer particles than its scene used to be refused).
+/// carries each particle's phase and the retired count, and the scene's particles are laid
+/// out as the checkpoint's (a checkpoint with fewer particles than its scene used to be
+/// refused). The thrown block comes first here, so retiring it moves the tank's last particles
+/// into its slots: the checkpoint's order is not the scene's. (One phase here; with two, the
+/// sealed sloshing tank's n = 1.2 run, 8 682 of 8 684 particles after two retired water
+/// particles took the last, air, particles' slots, resumed to the same failing step and particle
+/// by hand, issue 8's session-21 note.)
 #[test]
 fn a_run_with_retired_particles_resumes_bit_for_bit() {
     let dir = scratch("retire_resume");
-    let retire = "numerics.retire_outside=true";
-    let (o, whole) = run(&dir, &[retire, "output.frame_every=0"]);
+    let tank = "[[fluid]]\nphase = \"water\"\nmin = [0.0, 0.0]\nmax = [1.0, 0.3]\n\n";
+    let block = "[[fluid]]\nphase = \"water\"\nmin = [0.4, 0.5]\nmax = [0.6, 0.54]\nvelocity = [0.0, 20.0]\n\n";
+    let pair = format!("{tank}{block}");
+    assert!(THROWN.contains(&pair), "the scene's fluid regions");
+    let scene = dir.join("thrown_first.toml");
+    std::fs::write(&scene, THROWN.replace(&pair, &format!("{block}{tank}"))).expect("scene");
+    let scene = scene.to_str().expect("path");
+    let quiet = ["numerics.retire_outside=true", "output.frame_every=0"];
+    let (o, whole) = common::run_scene(scene, &dir.join("whole"), &quiet);
     assert_eq!(
         o.status.code(),
         Some(0),
@@ -106,18 +118,16 @@ fn a_run_with_retired_particles_resumes_bit_for_bit() {
     );
     assert_eq!(whole["retired"]["water"]["particles"], 20);
     let probes = |d: &Path| std::fs::read_to_string(d.join("probes.csv")).expect("probes");
-    let whole_probes = probes(&dir.join("out"));
 
     let part = dir.join("part");
-    let scene = dir.join("thrown.toml");
     let o = std::process::Command::new(env!("CARGO_BIN_EXE_cushion"))
-        .args(["run", scene.to_str().expect("path"), "--out"])
+        .args(["run", scene, "--out"])
         .arg(&part)
         .args([
             "--set",
-            retire,
+            quiet[0],
             "--set",
-            "output.frame_every=0",
+            quiet[1],
             "--set",
             "end_time=0.3",
         ])
@@ -134,6 +144,7 @@ fn a_run_with_retired_particles_resumes_bit_for_bit() {
         750,
         "after the retirement"
     );
+    assert_eq!(c["retired"][0], 20);
     let o = std::process::Command::new(env!("CARGO_BIN_EXE_cushion"))
         .arg("resume")
         .arg(&checkpoint)
@@ -141,9 +152,20 @@ fn a_run_with_retired_particles_resumes_bit_for_bit() {
         .output()
         .expect("cushion runs");
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    assert_eq!(probes(&part), whole_probes, "probes bit for bit");
+    assert_eq!(
+        probes(&part),
+        probes(&dir.join("whole")),
+        "probes bit for bit"
+    );
+    let resumed: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(part.join("summary.json")).expect("s"))
+            .expect("summary is JSON");
+    assert_eq!(
+        resumed["retired"], whole["retired"],
+        "the whole run's retired count"
+    );
     println!(
-        "resumed at step {} with 750 of 770 particles: probes identical to the uninterrupted run",
+        "resumed at step {} with 750 of 770 particles, out of the scene's order: probes identical to the uninterrupted run",
         c["steps"]
     );
 }
