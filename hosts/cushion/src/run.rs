@@ -325,59 +325,40 @@ fn checkpoint<const D: usize, S: LinearSolver>(
     output::commit(&path)
 }
 
-/// Lay the scene's particles out as the checkpoint's: the count and each slot's phase (and
-/// the phase's rest density) where retired particles changed them; the rest of the state is
-/// [`Simulation::restore`]'s.
+/// Lay the scene's particles out as the checkpoint's: the count and each slot's phase (with
+/// the phase's ρ₀) where retired particles changed them; positions, velocities and the rest
+/// of the state are [`Simulation::restore`]'s (which checks their lengths).
 fn match_particles<const D: usize, S: LinearSolver>(
     sim: &mut Simulation<'_, D, S>,
     c: &Checkpoint,
 ) -> Result<(), Failure> {
-    let particles = sim.particles_mut();
     let n = c.phase.len();
-    if n == 0
-        || (n == particles.len()
-            && c.phase
-                .iter()
-                .zip(particles.phase())
-                .all(|(a, b)| *a == b.0))
-    {
+    let same = n == sim.particles().len()
+        && c.phase
+            .iter()
+            .zip(sim.particles().phase())
+            .all(|(a, b)| *a == b.0);
+    if n == 0 || same {
         return Ok(());
     }
-    if n > particles.len() {
+    if n > sim.particles().len() {
         return Err(Failure::input(format!(
             "the checkpoint has {n} particles, more than its scene's {}",
-            particles.len()
+            sim.particles().len()
         )));
     }
-    if c.position.len() != n * D || c.velocity.len() != n * D {
-        return Err(Failure::input(format!(
-            "the checkpoint's positions and velocities are not {D} values for each of its {n} particles"
-        )));
-    }
-    let mut rest_density = [None; cushion_kernel::settings::MAX_PHASES];
-    for (phase, rho0) in particles.phase().iter().zip(particles.rest_density()) {
-        if let Some(slot) = rest_density.get_mut(phase.0 as usize) {
-            *slot = Some(*rho0);
-        }
-    }
+    let phases = sim.settings().phases.clone();
+    let particles = sim.particles_mut();
     particles.clear();
     for (i, &phase) in c.phase.iter().enumerate() {
-        let rho0 = rest_density
-            .get(phase as usize)
-            .copied()
-            .flatten()
-            .ok_or_else(|| {
-                Failure::input(format!(
-                    "the checkpoint's particle {i} is of phase {phase}, which its scene has no particle of"
-                ))
-            })?;
+        let rho0 = phases.get(phase as usize).map(|ph| ph.density).ok_or_else(|| {
+            Failure::input(format!(
+                "the checkpoint's particle {i} is of phase {phase}, which its scene does not have"
+            ))
+        })?;
         let p = cushion_kernel::particles::NewParticle {
-            position: cushion_kernel::Vector::<D>::from_column_slice(
-                &c.position[i * D..(i + 1) * D],
-            ),
-            velocity: cushion_kernel::Vector::<D>::from_column_slice(
-                &c.velocity[i * D..(i + 1) * D],
-            ),
+            position: cushion_kernel::Vector::<D>::zeros(),
+            velocity: cushion_kernel::Vector::<D>::zeros(),
             phase: cushion_kernel::particles::PhaseId(phase),
             rest_density: rho0,
         };
