@@ -470,6 +470,24 @@ pub struct StepSettings<const D: usize> {
     /// stays (the particle is kept, and rejoins the gas once it has this many gas neighbours
     /// again). 0 (the default) turns this off; it only matters with a gas phase.
     pub bubble_below: usize,
+    /// A liquid particle in a cluster of fewer particles than this is a droplet, as by
+    /// [`StepSettings::droplet_below`]: the cluster is the connected set of liquid particles of
+    /// its phase linked through neighbours within the support (mirror images not counted).
+    /// `droplet_below` judges a particle by its own neighbour count, so a ligament of two to
+    /// four particles in the air (each with a neighbour or three of its own phase) keeps its
+    /// source rows: its divergence against the gas flowing round it is solved as a compression
+    /// of the liquid, which in the sealed sloshing tank (L0 = 0.005, n = 1.2) kicked one from 3
+    /// to 26 m/s in one step. What it changes: every particle of such a cluster gets the
+    /// droplet's row (the Laplacian, no source), and with [`StepSettings::droplet_one_way`] the
+    /// droplet's one-way coupling. 0 (the default) turns this off; the search costs one pass
+    /// over the neighbour lists a step.
+    pub droplet_cluster_below: usize,
+    /// A gas particle in a cluster of fewer particles than this is a bubble, as by
+    /// [`StepSettings::bubble_below`]: the cluster is the connected set of gas particles of its
+    /// phase linked through neighbours within the support (mirror images not counted). A
+    /// pocket of a handful of air particles in the water, each with a few gas neighbours, is
+    /// not caught by `bubble_below` below that handful. 0 (the default) turns this off.
+    pub bubble_cluster_below: usize,
     /// The gas fills what the liquid leaves of a closed, rigid container, so its total volume
     /// is fixed: after each solve every pressure (gas and liquid) is shifted by one constant so
     /// that the gas particles' volumes by the equation of state, `Σ ρ₀/ρ(p)` over the gas,
@@ -535,6 +553,8 @@ impl<const D: usize> StepSettings<D> {
             droplet_below: 0,
             droplet_one_way: false,
             bubble_below: 0,
+            droplet_cluster_below: 0,
+            bubble_cluster_below: 0,
             closed_gas_volume: false,
             m_matrix_guard: false,
         }

@@ -436,6 +436,11 @@ pub struct WorkBuffers<'a, const D: usize> {
     /// Each fluid particle's distance to the interface at the last stencils (with
     /// [`StepSettings::interface_fraction`]), read by every cross-phase pair it is in.
     pub interface_distance: Slots<'a, f64>,
+    /// The own-phase clusters of [`StepSettings::droplet_cluster_below`] and
+    /// [`StepSettings::bubble_cluster_below`]: each fluid particle's parent in the union–find
+    /// (first `fluid` entries) and its cluster's size (the next `fluid`): twice the fluid
+    /// capacity.
+    pub cluster: Slots<'a, u32>,
 }
 
 #[cfg(feature = "std")]
@@ -452,6 +457,7 @@ impl<const D: usize> WorkBuffers<'static, D> {
             old_gradient: Slots::boxed(fluid, Vector::<D>::zeros()),
             predicted: Slots::boxed(fluid, Vector::<D>::zeros()),
             interface_distance: Slots::boxed(fluid, 0.0),
+            cluster: Slots::boxed(2 * fluid, 0),
         }
     }
 }
@@ -516,6 +522,7 @@ impl<'a, const D: usize, S: LinearSolver> Simulation<'a, D, S> {
                 work.interface_distance.len(),
                 fluid_capacity,
             ),
+            ("work.cluster", work.cluster.len(), 2 * fluid_capacity),
             ("work.density", work.density.len(), particles.capacity()),
         ] {
             if len != needed {
@@ -840,7 +847,7 @@ impl<'a, const D: usize, S: LinearSolver> Simulation<'a, D, S> {
             None
         };
         let models = &self.settings.phases;
-        let bubbles = self.settings.bubble_below > 0;
+        let bubbles = self.settings.bubble_below > 0 || self.settings.bubble_cluster_below > 0;
         for &j in self.gfd.neighbours(i) {
             let j = j as usize;
             // A liquid counts a bubble in it as its own (the bubble fills its volume).
@@ -2281,6 +2288,9 @@ impl<'a, const D: usize, S: LinearSolver> Simulation<'a, D, S> {
         // stays one until that particle has gone: rejoining the liquid would put the pair into
         // each other's stencils at a fraction of L0.
         let close = self.settings.collision.distance * self.settings.spacing;
+        if self.settings.droplet_cluster_below > 0 || self.settings.bubble_cluster_below > 0 {
+            self.find_clusters();
+        }
         for i in 0..n {
             let was = self.particles.flags()[i].contains(ParticleFlags::DROPLET);
             let overlapped = self.settings.droplet_one_way && was && {
@@ -2289,14 +2299,67 @@ impl<'a, const D: usize, S: LinearSolver> Simulation<'a, D, S> {
                     phase[j as usize] != phase[i] && (p[j as usize] - p[i]).norm() < close
                 })
             };
-            let droplet =
-                few > 0 && !self.is_gas(i) && (overlapped || self.own_phase_neighbours(i) < few);
-            let bubble = few_gas > 0 && self.is_gas(i) && self.own_phase_neighbours(i) < few_gas;
+            let gas = self.is_gas(i);
+            let small = |below: usize| below > 0 && self.cluster_size(i) < below;
+            let droplet = !gas
+                && (few > 0 && (overlapped || self.own_phase_neighbours(i) < few)
+                    || small(self.settings.droplet_cluster_below));
+            let bubble = gas
+                && (few_gas > 0 && self.own_phase_neighbours(i) < few_gas
+                    || small(self.settings.bubble_cluster_below));
             self.bubbles += usize::from(bubble);
             let flags = &mut self.particles.fields_mut().flags[i];
             flags.set(ParticleFlags::DROPLET, droplet);
             flags.set(ParticleFlags::BUBBLE, bubble);
         }
+    }
+
+    /// The own-phase clusters of [`StepSettings::droplet_cluster_below`] on the neighbour lists
+    /// just searched: fluid particles of one phase linked through neighbours within the support
+    /// (images not counted), by union–find with path halving in `work.cluster`. Afterwards each
+    /// particle's entry in the first half is its cluster's root and the root's entry in the
+    /// second half the cluster's size.
+    fn find_clusters(&mut self) {
+        let n = self.particles.len();
+        let half = self.work.cluster.len() / 2;
+        let phase = self.particles.phase_all();
+        let (parent, size) = self.work.cluster.split_at_mut(half);
+        fn root(parent: &mut [u32], mut i: usize) -> usize {
+            while parent[i] as usize != i {
+                let up = parent[parent[i] as usize];
+                parent[i] = up;
+                i = up as usize;
+            }
+            i
+        }
+        for (i, p) in parent[..n].iter_mut().enumerate() {
+            *p = i as u32;
+        }
+        for i in 0..n {
+            for &j in self.gfd.neighbours(i) {
+                let j = j as usize;
+                if j < n && j != i && phase[j] == phase[i] {
+                    let (a, b) = (root(parent, i), root(parent, j));
+                    if a != b {
+                        // The smaller index becomes the root: a deterministic labelling.
+                        parent[a.max(b)] = a.min(b) as u32;
+                    }
+                }
+            }
+        }
+        size[..n].fill(0);
+        for i in 0..n {
+            let r = root(parent, i);
+            parent[i] = r as u32;
+            size[r] += 1;
+        }
+    }
+
+    /// The size of `i`'s own-phase cluster (after [`Self::find_clusters`]).
+    fn cluster_size(&self, i: usize) -> usize {
+        let half = self.work.cluster.len() / 2;
+        let root = self.work.cluster[i] as usize;
+        self.work.cluster[half + root] as usize
     }
 
     /// The Wendland-weighted mean rest density of `i`'s liquid neighbours (images included),

@@ -70,6 +70,7 @@ pub struct Storage<
     solution: [f64; N],
     column_slot: [u32; N],
     interface_distance: [f64; N],
+    cluster: [[u32; 2]; N],
 }
 
 impl<const D: usize, const N: usize, const P: usize, const K: usize, const E: usize, const C: usize>
@@ -124,6 +125,7 @@ impl<const D: usize, const N: usize, const P: usize, const K: usize, const E: us
             solution: [0.0; N],
             column_slot: [u32::MAX; N],
             interface_distance: [0.0; N],
+            cluster: [[0; 2]; N],
         }
     }
 
@@ -207,6 +209,7 @@ impl<const D: usize, const N: usize, const P: usize, const K: usize, const E: us
                 solution: Slots::Borrowed(&mut self.solution),
                 column_slot: Slots::Borrowed(&mut self.column_slot),
                 interface_distance: Slots::Borrowed(&mut self.interface_distance),
+                cluster: Slots::Borrowed(self.cluster.as_flattened_mut()),
             },
             solver,
         )

@@ -144,6 +144,12 @@ pub fn settings<const D: usize>(scene: &Scene) -> StepSettings<D> {
     if let Some(k) = n.bubble_below {
         s.bubble_below = k;
     }
+    if let Some(k) = n.droplet_cluster_below {
+        s.droplet_cluster_below = k;
+    }
+    if let Some(k) = n.bubble_cluster_below {
+        s.bubble_cluster_below = k;
+    }
     if let Some(w) = n.droplet_one_way {
         s.droplet_one_way = w;
     }

@@ -642,12 +642,12 @@ struct Summary<'a> {
     /// Pressure rows given the MPS Laplacian instead of the GFD one (a stencil without a
     /// Laplacian, or a negative weight with `numerics.m_matrix_guard`), per step.
     mps_rows: PerStep,
-    /// Liquid particles treated as droplets in another phase (`numerics.droplet_below`), per
-    /// step, when it is set.
+    /// Liquid particles treated as droplets in another phase (`numerics.droplet_below` or
+    /// `numerics.droplet_cluster_below`), per step, when either is set.
     #[serde(skip_serializing_if = "Option::is_none")]
     droplets: Option<PerStep>,
-    /// Gas particles carried by the liquid as bubbles (`numerics.bubble_below`), per step,
-    /// when it is set.
+    /// Gas particles carried by the liquid as bubbles (`numerics.bubble_below` or
+    /// `numerics.bubble_cluster_below`), per step, when either is set.
     #[serde(skip_serializing_if = "Option::is_none")]
     bubbles: Option<PerStep>,
     /// Gas particles slowed to `numerics.gas_speed_limit`, when it is set.
@@ -1475,8 +1475,10 @@ fn drive<const D: usize, S: LinearSolver, B: Boundary<D>>(
         },
         largest_speed_m_per_s: totals.max_speed,
         largest_eos_gap: totals.max_eos_gap,
-        droplets: (sim.settings().droplet_below > 0).then(|| totals.droplets.per_step(steps)),
-        bubbles: (sim.settings().bubble_below > 0).then(|| totals.bubbles.per_step(steps)),
+        droplets: (sim.settings().droplet_below > 0 || sim.settings().droplet_cluster_below > 0)
+            .then(|| totals.droplets.per_step(steps)),
+        bubbles: (sim.settings().bubble_below > 0 || sim.settings().bubble_cluster_below > 0)
+            .then(|| totals.bubbles.per_step(steps)),
         gas_speed_limited: sim.settings().gas_speed_limit.map(|limit| SpeedLimited {
             limit_m_per_s: limit,
             counted: totals.limited,

@@ -722,8 +722,18 @@ pub struct Numerics {
     /// the liquid around it (default 0, off; see `StepSettings::bubble_below`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub bubble_below: Option<usize>,
+    /// A liquid particle in a connected cluster of its phase of fewer particles than this is a
+    /// droplet, as by `droplet_below` (default 0, off; see
+    /// `StepSettings::droplet_cluster_below`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub droplet_cluster_below: Option<usize>,
+    /// A gas particle in a connected cluster of its phase of fewer particles than this is a
+    /// bubble, as by `bubble_below` (default 0, off; see
+    /// `StepSettings::bubble_cluster_below`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub bubble_cluster_below: Option<usize>,
     /// Droplets are carried by the gas around them but do not displace it (default false; see
-    /// `StepSettings::droplet_one_way`). Needs `droplet_below`.
+    /// `StepSettings::droplet_one_way`). Needs `droplet_below` or `droplet_cluster_below`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub droplet_one_way: Option<bool>,
     /// The gas fills what the liquid leaves of a closed, rigid container: its total volume is
@@ -1547,11 +1557,25 @@ impl Scene {
         {
             e.add("numerics.bubble_below", k, "must be in 0..=64 neighbours");
         }
-        if n.droplet_one_way == Some(true) && n.droplet_below.unwrap_or(0) == 0 {
+        for (field, k) in [
+            ("numerics.droplet_cluster_below", n.droplet_cluster_below),
+            ("numerics.bubble_cluster_below", n.bubble_cluster_below),
+        ] {
+            if let Some(k) = k
+                && k > 1000
+            {
+                e.add(field, k, "must be in 0..=1000 particles");
+            }
+        }
+        if n.droplet_one_way == Some(true)
+            && n.droplet_below.unwrap_or(0) == 0
+            && n.droplet_cluster_below.unwrap_or(0) == 0
+        {
             e.add(
                 "numerics.droplet_one_way",
                 true,
-                "needs numerics.droplet_below > 0 (which particles are droplets)",
+                "needs numerics.droplet_below or numerics.droplet_cluster_below > 0 (which \
+                 particles are droplets)",
             );
         }
         if n.closed_gas_volume == Some(true) {
@@ -1961,6 +1985,13 @@ mod tests {
                 vec!["numerics.droplet_one_way=true", "numerics.droplet_below=3"],
                 false,
             ),
+            (
+                vec![
+                    "numerics.droplet_one_way=true",
+                    "numerics.droplet_cluster_below=5",
+                ],
+                false,
+            ),
         ] {
             let sets: Vec<String> = sets.into_iter().map(String::from).collect();
             let s = Scene::parse_with(text, &sets).expect("parses");
@@ -1971,6 +2002,25 @@ mod tests {
             assert_eq!(named.is_some(), bad, "{sets:?}: {errors:?}");
             if let Some(e) = named {
                 assert!(e.problem.contains("droplet_below"), "{}", e.problem);
+            }
+        }
+    }
+
+    #[test]
+    fn cluster_sizes_past_a_thousand_are_refused_by_name() {
+        let text = crate::builtin::get("two-layer-box").expect("built-in").text;
+        for field in [
+            "numerics.droplet_cluster_below",
+            "numerics.bubble_cluster_below",
+        ] {
+            for (k, bad) in [(0, false), (6, false), (1000, false), (1001, true)] {
+                let s = Scene::parse_with(text, &[format!("{field}={k}")]).expect("parses");
+                let errors = s.validate();
+                let named = errors.iter().find(|e| e.field == field);
+                assert_eq!(named.is_some(), bad, "{field}={k}: {errors:?}");
+                if let Some(e) = named {
+                    assert!(e.to_string().contains("1001"), "{e}");
+                }
             }
         }
     }

@@ -422,6 +422,52 @@ fn a_lone_drop_takes_the_pressure_of_the_air_around_it() {
     );
 }
 
+/// `numerics.droplet_cluster_below`: a square drop of four water particles in air
+/// (docs/reproducers/square-drop-in-air.toml), each with three neighbours of its own phase, is
+/// not a droplet by `droplet_below = 3` (none counted, the drop's pressure its own), and is one
+/// by its cluster of four: every step four droplets, and their pressures inside the air's range.
+#[test]
+fn a_cluster_of_four_is_a_droplet_by_its_size() {
+    let scene = reproducer("square-drop-in-air.toml");
+    let mut gaps = Vec::new();
+    for set in [
+        "numerics.droplet_below=3",
+        "numerics.droplet_cluster_below=5",
+    ] {
+        let (out, _, summary) = run_completed(
+            scene.to_str().expect("path"),
+            &format!("interface_cluster_{}", set.len()),
+            &[set, "end_time=0.05", "output.frame_every=0.05"],
+        );
+        let arrays = last_frame(&out, &["pressure", "phase"]);
+        let (pressure, phase) = (&arrays[0], &arrays[1]);
+        let range = |water: bool| {
+            (0..phase.len())
+                .filter(|&k| (phase[k] == 0.0) == water)
+                .map(|k| pressure[k])
+                .fold((f64::MAX, f64::MIN), |(a, b), p| (a.min(p), b.max(p)))
+        };
+        let ((dlo, dhi), (lo, hi)) = (range(true), range(false));
+        println!(
+            "{set}: drop {dlo:.1}..{dhi:.1} Pa, air {lo:.1}..{hi:.1} Pa, droplets {}",
+            summary["droplets"]
+        );
+        gaps.push((lo - dlo).max(dhi - hi).max(0.0));
+        let per_step = summary["droplets"]["mean_per_step"].as_f64();
+        let expected = if set.contains("cluster") { 4.0 } else { 0.0 };
+        assert_eq!(per_step, Some(expected), "{set}");
+    }
+    assert!(
+        gaps[0] > 0.0,
+        "by its neighbour count the drop's pressure is its own"
+    );
+    assert!(
+        gaps[1] == 0.0,
+        "the cluster's pressures outside the air's range by {} Pa",
+        gaps[1]
+    );
+}
+
 /// `numerics.droplet_one_way`: the lone drop falls through the closed box of air for 0.12 s as
 /// it would without air (v = −g t within 1 %), and the air keeps its initial pressure: its mean
 /// stays within 1 Pa of its start, where with the drop displacing it (two-way) the mean has
