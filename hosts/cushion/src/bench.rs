@@ -57,6 +57,14 @@ const VARIANTS: &[(&str, &str, Edit)] = &[
             s.validation.clear();
         },
     ),
+    (
+        "two-layer-box",
+        "own-phase clusters on (numerics.*_cluster_below = 5)",
+        |s| {
+            s.numerics.droplet_cluster_below = Some(5);
+            s.numerics.bubble_cluster_below = Some(5);
+        },
+    ),
     ("injection-2d", "as the scene (moving wall)", |_| {}),
     ("injection-2d", "moving walls off", |s| {
         without(s, Effect::MovingWalls);
