@@ -137,7 +137,8 @@ pub fn settings<const D: usize>(scene: &Scene) -> StepSettings<D> {
         s.m_matrix_guard = g;
     }
     s.gas_speed_limit = n.gas_speed_limit;
-    s.gas_smoothing = n.gas_smoothing;
+    // 0 is off (the kernel's None), so a scene's smoothing can be switched off by `--set`.
+    s.gas_smoothing = n.gas_smoothing.filter(|&v| v > 0.0);
     if let Some(k) = n.droplet_below {
         s.droplet_below = k;
     }
@@ -469,6 +470,43 @@ pub fn plugins_1d(scene: &Scene) -> Result<Plugins1, String> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn gas_smoothing_zero_is_off_and_the_cluster_sizes_reach_the_kernel() {
+        let scene = |sets: &[&str]| {
+            let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+            crate::builtin::parse(
+                crate::builtin::get("sloshing-air").expect("built-in"),
+                &sets,
+            )
+            .expect("parses")
+        };
+        let base = settings::<2>(&scene(&[]));
+        assert_eq!(base.gas_smoothing, Some(0.5));
+        assert_eq!(
+            (base.droplet_cluster_below, base.bubble_cluster_below),
+            (0, 0)
+        );
+        let s = scene(&[
+            "numerics.gas_smoothing=0",
+            "numerics.droplet_cluster_below=5",
+            "numerics.bubble_cluster_below=6",
+        ]);
+        assert!(s.validate().is_empty(), "{:?}", s.validate());
+        let set = settings::<2>(&s);
+        assert_eq!(set.gas_smoothing, None);
+        assert_eq!(
+            (set.droplet_cluster_below, set.bubble_cluster_below),
+            (5, 6)
+        );
+        for bad in ["-0.1", "1.5"] {
+            let errors = scene(&[&format!("numerics.gas_smoothing={bad}")]).validate();
+            assert!(
+                errors.iter().any(|e| e.field == "numerics.gas_smoothing"),
+                "{bad}: {errors:?}"
+            );
+        }
+    }
 
     #[test]
     fn z_order_keeps_the_particles_and_groups_neighbours() {

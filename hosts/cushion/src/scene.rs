@@ -708,8 +708,9 @@ pub struct Numerics {
     /// `StepSettings::gas_speed_limit`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub gas_speed_limit: Option<f64>,
-    /// Gas velocity smoothing ε in (0, 1] (default none): after the projection each gas
-    /// particle's velocity moves the fraction ε toward the kernel-weighted mean of its
+    /// Gas velocity smoothing ε in [0, 1] (default none; 0 is none, so a scene's smoothing
+    /// can be switched off with `--set numerics.gas_smoothing=0`): after the projection each
+    /// gas particle's velocity moves the fraction ε toward the kernel-weighted mean of its
     /// neighbours' (see `StepSettings::gas_smoothing`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub gas_smoothing: Option<f64>,
@@ -1543,9 +1544,9 @@ impl Scene {
             e.positive("numerics.gas_speed_limit", v);
         }
         if let Some(v) = n.gas_smoothing
-            && !(v > 0.0 && v <= 1.0)
+            && !(0.0..=1.0).contains(&v)
         {
-            e.add("numerics.gas_smoothing", v, "must be in (0, 1]");
+            e.add("numerics.gas_smoothing", v, "must be in [0, 1] (0: off)");
         }
         if let Some(k) = n.droplet_below
             && k > 64
