@@ -31,8 +31,9 @@
 //! 4.0 s and 1.23 % by 4.375 s. With the scene's interface set (session 21): water volume
 //! within 0.771 %, closest pair 0.554 L0, pocket within 0.02 %, kinetic energy ≤ 0.071 of the
 //! budget; 9 000 steps, 284 s here among four runs. The paper's violent impact at ≈ 6.4 s is not
-//! reached in the suite: it stops where the volume still holds (below). About 2–5 minutes in
-//! release.
+//! reached in the suite: it stops where the volume still holds (below; with the set, run on by
+//! hand in session 22: 0.891 % at 4.75 s, 1.39 % at 5.0 s, 3.04 % at 5.5 s). About 2–5 minutes
+//! in release.
 //!
 //! The drift is the water's particles spreading, not the estimate: the volume grows (+1.49 %
 //! at 4.5 s), and the mean ρ*/ρ₀ of the particles two neighbour layers from any free surface or
