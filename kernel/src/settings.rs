@@ -476,10 +476,11 @@ pub struct StepSettings<const D: usize> {
     /// `droplet_below` judges a particle by its own neighbour count, so a ligament of two to
     /// four particles in the air (each with a neighbour or three of its own phase) keeps its
     /// source rows: its divergence against the gas flowing round it is solved as a compression
-    /// of the liquid, which in the sealed sloshing tank (L0 = 0.005, n = 1.2) kicked one from 3
-    /// to 26 m/s in one step. What it changes: every particle of such a cluster gets the
-    /// droplet's row (the Laplacian, no source), and with [`StepSettings::droplet_one_way`] the
-    /// droplet's one-way coupling. 0 (the default) turns this off; the search costs one pass
+    /// of the liquid (a 2 × 2 drop in air read 714–719 Pa against the air's 740–743 Pa). What
+    /// it changes: every particle of such a cluster gets the droplet's row (the Laplacian, no
+    /// source), and with [`StepSettings::droplet_one_way`] the droplet's one-way coupling. In
+    /// the sealed sloshing tank, whose runs end at such ligaments, it did not carry the runs
+    /// further (issue 8, session 22). 0 (the default) turns this off; the search costs one pass
     /// over the neighbour lists a step.
     pub droplet_cluster_below: usize,
     /// A gas particle in a cluster of fewer particles than this is a bubble, as by
@@ -558,6 +559,18 @@ impl<const D: usize> StepSettings<D> {
             closed_gas_volume: false,
             m_matrix_guard: false,
         }
+    }
+
+    /// Whether any rule makes droplets ([`Self::droplet_below`] or
+    /// [`Self::droplet_cluster_below`]).
+    pub fn marks_droplets(&self) -> bool {
+        self.droplet_below > 0 || self.droplet_cluster_below > 0
+    }
+
+    /// Whether any rule makes bubbles ([`Self::bubble_below`] or
+    /// [`Self::bubble_cluster_below`]).
+    pub fn marks_bubbles(&self) -> bool {
+        self.bubble_below > 0 || self.bubble_cluster_below > 0
     }
 
     /// The properties of `phase`.

@@ -847,7 +847,7 @@ impl<'a, const D: usize, S: LinearSolver> Simulation<'a, D, S> {
             None
         };
         let models = &self.settings.phases;
-        let bubbles = self.settings.bubble_below > 0 || self.settings.bubble_cluster_below > 0;
+        let bubbles = self.settings.marks_bubbles();
         for &j in self.gfd.neighbours(i) {
             let j = j as usize;
             // A liquid counts a bubble in it as its own (the bubble fills its volume).

@@ -1475,9 +1475,13 @@ fn drive<const D: usize, S: LinearSolver, B: Boundary<D>>(
         },
         largest_speed_m_per_s: totals.max_speed,
         largest_eos_gap: totals.max_eos_gap,
-        droplets: (sim.settings().droplet_below > 0 || sim.settings().droplet_cluster_below > 0)
+        droplets: sim
+            .settings()
+            .marks_droplets()
             .then(|| totals.droplets.per_step(steps)),
-        bubbles: (sim.settings().bubble_below > 0 || sim.settings().bubble_cluster_below > 0)
+        bubbles: sim
+            .settings()
+            .marks_bubbles()
             .then(|| totals.bubbles.per_step(steps)),
         gas_speed_limited: sim.settings().gas_speed_limit.map(|limit| SpeedLimited {
             limit_m_per_s: limit,

@@ -430,13 +430,13 @@ fn a_lone_drop_takes_the_pressure_of_the_air_around_it() {
 fn a_cluster_of_four_is_a_droplet_by_its_size() {
     let scene = reproducer("square-drop-in-air.toml");
     let mut gaps = Vec::new();
-    for set in [
-        "numerics.droplet_below=3",
-        "numerics.droplet_cluster_below=5",
+    for (tag, set) in [
+        ("count", "numerics.droplet_below=3"),
+        ("cluster", "numerics.droplet_cluster_below=5"),
     ] {
         let (out, _, summary) = run_completed(
             scene.to_str().expect("path"),
-            &format!("interface_cluster_{}", set.len()),
+            &format!("interface_cluster_{tag}"),
             &[set, "end_time=0.05", "output.frame_every=0.05"],
         );
         let arrays = last_frame(&out, &["pressure", "phase"]);
@@ -454,7 +454,7 @@ fn a_cluster_of_four_is_a_droplet_by_its_size() {
         );
         gaps.push((lo - dlo).max(dhi - hi).max(0.0));
         let per_step = summary["droplets"]["mean_per_step"].as_f64();
-        let expected = if set.contains("cluster") { 4.0 } else { 0.0 };
+        let expected = if tag == "cluster" { 4.0 } else { 0.0 };
         assert_eq!(per_step, Some(expected), "{set}");
     }
     assert!(
