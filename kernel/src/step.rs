@@ -2301,8 +2301,10 @@ impl<'a, const D: usize, S: LinearSolver> Simulation<'a, D, S> {
             };
             let gas = self.is_gas(i);
             let small = |below: usize| below > 0 && self.cluster_size(i) < below;
+            // An overlapped one-way droplet stays one, whichever rule made it.
             let droplet = !gas
-                && (few > 0 && (overlapped || self.own_phase_neighbours(i) < few)
+                && (overlapped
+                    || few > 0 && self.own_phase_neighbours(i) < few
                     || small(self.settings.droplet_cluster_below));
             let bubble = gas
                 && (few_gas > 0 && self.own_phase_neighbours(i) < few_gas
