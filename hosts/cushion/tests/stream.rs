@@ -80,40 +80,59 @@ fn frames_arrive_in_order_and_match_the_run_output() {
     }
     let o = run.wait_with_output().expect("publisher ends");
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    // In order: frame counters and steps increase; nothing lost at this pace.
+    // In order: frame counters, steps and times increase. The run never waits for the
+    // subscriber, so on a loaded machine its queue of SUBSCRIBER_BUFFER frames can overflow
+    // (CI once lost one frame of 178 here while other tests' publishers ran): a gap in the
+    // counter must be exactly what the subscriber counts as lost, and nothing else.
+    let mut gaps = 0;
     for w in frames.windows(2) {
-        assert_eq!(w[1].0, w[0].0 + 1, "frame counter");
+        assert!(w[1].0 > w[0].0, "frame counter increases");
+        gaps += w[1].0 - w[0].0 - 1;
         assert!(
             w[1].1 > w[0].1 && w[1].2 > w[0].2,
             "steps and times increase"
         );
     }
-    assert_eq!(sub.lost(), 0);
+    assert_eq!(
+        frames[0].0, 0,
+        "the first frame is received (subscriber opened first)"
+    );
+    assert_eq!(sub.lost(), gaps, "lost frames are the counter's gaps");
     let summary: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).expect("summary"))
             .expect("json");
-    assert_eq!(
-        frames.len() as u64,
-        summary["steps"].as_u64().expect("steps")
-    );
-    assert_eq!(
-        summary["stream"]["frames_published"].as_u64(),
-        Some(frames.len() as u64)
-    );
-    // The particle data equal the run's own frames (written with round-trip precision).
-    let mut compared = 0;
+    let steps = summary["steps"].as_u64().expect("steps");
+    assert_eq!(frames.len() as u64 + gaps, steps, "one frame per step");
+    assert_eq!(summary["stream"]["frames_published"].as_u64(), Some(steps));
+    // The particle data equal the run's own frames (written with round-trip precision); a VTK
+    // frame's step inside the published ones that was not received must lie in a gap (the
+    // initial frame, step 0, is written before any step is published).
+    let (mut compared, mut in_gap) = (0, 0);
     for entry in std::fs::read_dir(out.join("frames")).expect("frames") {
         let (step, p) = vtp_pressure(&entry.expect("entry").path());
         if let Some(f) = frames.iter().find(|f| f.1 == step) {
             assert_eq!(f.3, p, "pressures at step {step}");
             compared += 1;
+        } else if frames[0].1 < step && step < frames[frames.len() - 1].1 {
+            assert!(
+                frames
+                    .windows(2)
+                    .any(|w| w[0].1 < step && step < w[1].1 && w[1].0 > w[0].0 + 1),
+                "the frame of step {step} was neither received nor lost"
+            );
+            in_gap += 1;
         }
     }
     println!(
-        "{} frames received in order, {compared} compared with the VTK frames",
+        "{} frames received in order, {gaps} lost, {compared} compared with the VTK frames \
+         ({in_gap} of them lost)",
         frames.len()
     );
-    assert!(compared >= 4, "frames at 0.05, 0.1, 0.15, 0.2 s");
+    assert!(compared + in_gap >= 4, "frames at 0.05, 0.1, 0.15, 0.2 s");
+    assert!(
+        compared >= 1,
+        "at least one frame compared with the run's own"
+    );
 }
 
 /// Not a test on its own: the subscriber process of `killed_subscriber_does_not_stop_the_run`.
