@@ -488,6 +488,36 @@ impl<'a, const D: usize> GfdOperator<'a, D> {
         g
     }
 
+    /// `∇·v` at particle `i` over the neighbours `keep` selects, renormalised to be exact for
+    /// a linear velocity field: with `M = Σ G_j h_jᵀ` and `T = Σ G_j (v_j − v_i)ᵀ` over the
+    /// kept neighbours (`h_j = x_j − x_i`), `tr(M⁻¹ T)` (a fit over every neighbour has
+    /// `M = I`, Eq. 8's consistency, and gives `tr T`). Where `M⁻¹` has an entry above 4 (a
+    /// direction keeping less than a quarter of its weight) or `M` is singular, the plain
+    /// `tr T`. `points` are the positions the stencils were fitted at.
+    pub fn renormalised_divergence(
+        &self,
+        i: usize,
+        points: &[Vector<D>],
+        velocity: &impl Fn(usize) -> Vector<D>,
+        keep: impl Fn(usize) -> bool,
+    ) -> f64 {
+        let vi = velocity(i);
+        let mut m = SMatrix::<f64, D, D>::zeros();
+        let mut t = SMatrix::<f64, D, D>::zeros();
+        for (&j, g) in self.neighbours(i).iter().zip(self.gradient_coefficients(i)) {
+            let j = j as usize;
+            if !keep(j) {
+                continue;
+            }
+            m += g * (points[j] - points[i]).transpose();
+            t += g * (velocity(j) - vi).transpose();
+        }
+        match m.try_inverse() {
+            Some(inv) if inv.iter().all(|e| libm::fabs(*e) <= 4.0) => (inv * t).trace(),
+            _ => t.trace(),
+        }
+    }
+
     /// `∇·((1/ρ) ∇p)` at particle `i` by paper Eq. 13: `Σ_j (C3j + C4j) (p_j − p_i) / ρ̄_ij`.
     pub fn laplacian_over_density(&self, i: usize, p: &[f64], rho: &[f64]) -> f64 {
         let (pi, ri) = (p[i], rho[i]);
@@ -993,6 +1023,53 @@ mod tests {
             "{g:?}"
         );
         assert_eq!(gfd.laplacian_coefficients(0).iter().sum::<f64>(), 0.0);
+    }
+
+    #[test]
+    fn the_renormalised_divergence_of_half_a_stencil_is_exact_for_a_linear_field() {
+        // A particle inside a jittered lattice, its neighbours cut to its own row and those
+        // below (as a water particle under air keeps its own phase): the plain sum over them
+        // reads about half the vertical gradient, the renormalised one all of it.
+        let l0 = 0.1;
+        let n = 9;
+        let points = jittered_lattice::<2>(n, l0, 0.15);
+        let settings = GfdSettings::standard::<2>(l0);
+        let domain = Aabb::around(&points).unwrap().expanded(l0);
+        let sizes = GfdBuffers::<2>::sizes(&domain, &settings, points.len(), 64).unwrap();
+        let mut owned = Owned::<2>::new(sizes);
+        let mut gfd = GfdOperator::new(domain, settings, owned.buffers()).unwrap();
+        gfd.update(&points, points.len()).unwrap();
+        let i = 4 * n + 4;
+        // v = A x with ∇·v = tr A = 0.5 + 3 = 3.5 (mostly the vertical gradient) and a shear.
+        let v = |j: usize| {
+            let x = points[j];
+            Vector::<2>::new(0.5 * x[0] + 0.5 * x[1], 2.0 * x[0] + 3.0 * x[1])
+        };
+        let all = gfd.renormalised_divergence(i, &points, &v, |_| true);
+        assert!((all - 3.5).abs() < 1e-9, "whole stencil: {all}");
+        let below = |j: usize| points[j][1] < points[i][1] + 0.5 * l0;
+        let plain: f64 = gfd
+            .neighbours(i)
+            .iter()
+            .zip(gfd.gradient_coefficients(i))
+            .filter(|(j, _)| below(**j as usize))
+            .map(|(&j, g)| g.dot(&(v(j as usize) - v(i))))
+            .sum();
+        let renormalised = gfd.renormalised_divergence(i, &points, &v, below);
+        assert!(
+            (renormalised - 3.5).abs() < 1e-9,
+            "half stencil: {renormalised}"
+        );
+        assert!(
+            (plain - 3.5).abs() > 0.5,
+            "the plain half sum is off: {plain}"
+        );
+        println!("half stencil: plain {plain:.3}, renormalised {renormalised:.6}, exact 3.5");
+        // One neighbour only: M is singular, the plain sum is kept.
+        let first = gfd.neighbours(i)[0] as usize;
+        let one = gfd.renormalised_divergence(i, &points, &v, |j| j == first);
+        let c = gfd.gradient_coefficients(i)[0];
+        assert!((one - c.dot(&(v(first) - v(i)))).abs() < 1e-12);
     }
 
     #[test]

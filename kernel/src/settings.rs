@@ -325,6 +325,16 @@ pub struct StepSettings<const D: usize> {
     /// column it removes a first-step pressure jump at the interface but does not make the run
     /// stable, and at v0 = 0.2 m/s the period error is 0.96 % with it and 0.56 % without.
     pub phase_divergence: bool,
+    /// With [`Self::phase_divergence`]: the own-phase sum renormalised so it is exact for a
+    /// linear velocity field, `∇·v = tr(M⁻¹ T)` with `M = Σ_own G_j h_jᵀ` and
+    /// `T = Σ_own G_j (v_j − v_i)ᵀ` (the whole stencil has `M = I`, so a particle with no
+    /// neighbour of another phase is unchanged). The plain own-phase sum reads only the
+    /// own-phase share of the velocity gradient at the interface (a water particle with air
+    /// above sees about half its vertical gradient); this reads the particle's own phase's
+    /// one-sided gradient. Where `M⁻¹` has an entry above 4 (a direction with less than a
+    /// quarter of the full weight, a fragment's few neighbours) the plain sum is kept.
+    /// Default false.
+    pub phase_divergence_renormalised: bool,
     /// The GFD orthant tolerance of gas rows (L0), where it differs from
     /// [`GfdSettings::orthant_tolerance`](crate::gfd::GfdSettings::orthant_tolerance) (which
     /// then applies to liquid rows only); `None`: the same for every row. Default 1e-9: the
@@ -537,6 +547,7 @@ impl<const D: usize> StepSettings<D> {
             cross_phase_radius: Some(1.5),
             gas_cross_phase_radius: None,
             phase_divergence: false,
+            phase_divergence_renormalised: false,
             gas_orthant_tolerance: Some(1e-9),
             gas_ghost_density: true,
             spacing_weighted_interface: true,
@@ -614,6 +625,13 @@ impl<const D: usize> StepSettings<D> {
                 return bad("source.alpha", alpha, "a value in (0, 2]");
             }
             _ => {}
+        }
+        if self.phase_divergence_renormalised && !self.phase_divergence {
+            return bad(
+                "phase_divergence_renormalised",
+                1.0,
+                "off unless phase_divergence is on (it renormalises the own-phase sum)",
+            );
         }
         if let Some(tau) = self.relaxation_time {
             if !(tau.is_finite() && tau > 0.0) {
@@ -780,5 +798,14 @@ mod tests {
         s.source = PpeSource::Mixed { alpha: 0.01 };
         s.gas_alpha = Some(0.01);
         assert_eq!(rejected(&s), Some("gas_alpha"));
+    }
+
+    #[test]
+    fn the_renormalised_divergence_needs_the_own_phase_divergence() {
+        let mut s = StepSettings::<2>::water(0.01, Vector::<2>::new(0.0, -9.81), 1e-3);
+        s.phase_divergence_renormalised = true;
+        assert_eq!(rejected(&s), Some("phase_divergence_renormalised"));
+        s.phase_divergence = true;
+        assert_eq!(rejected(&s), None);
     }
 }

@@ -163,6 +163,9 @@ pub fn settings<const D: usize>(scene: &Scene) -> StepSettings<D> {
     if let Some(r) = n.retire_outside {
         s.retire_outside = r;
     }
+    if let Some(f) = n.phase_divergence_renormalised {
+        s.phase_divergence_renormalised = f;
+    }
     if let Some(f) = n.phase_divergence {
         s.phase_divergence = f;
     }

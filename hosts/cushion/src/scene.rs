@@ -638,6 +638,10 @@ pub struct Numerics {
     /// (default false; see `StepSettings::phase_divergence`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub phase_divergence: Option<bool>,
+    /// With `phase_divergence`: the own-phase sum renormalised to be exact for a linear
+    /// velocity field (default false; see `StepSettings::phase_divergence_renormalised`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub phase_divergence_renormalised: Option<bool>,
     /// Filter the density error of the PPE's density term over the neighbours (default false;
     /// see `StepSettings::density_filter`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -1579,6 +1583,13 @@ impl Scene {
                  particles are droplets)",
             );
         }
+        if n.phase_divergence_renormalised == Some(true) && n.phase_divergence != Some(true) {
+            e.add(
+                "numerics.phase_divergence_renormalised",
+                true,
+                "needs numerics.phase_divergence = true (it renormalises the own-phase sum)",
+            );
+        }
         if n.closed_gas_volume == Some(true) {
             let open = [
                 (
@@ -2005,6 +2016,43 @@ mod tests {
                 assert!(e.problem.contains("droplet_below"), "{}", e.problem);
             }
         }
+    }
+
+    #[test]
+    fn the_renormalised_divergence_needs_the_own_phase_divergence_and_reaches_the_kernel() {
+        let text = crate::builtin::get("two-layer-box").expect("built-in").text;
+        let field = "numerics.phase_divergence_renormalised";
+        for (sets, bad) in [
+            (vec!["numerics.phase_divergence_renormalised=true"], true),
+            (
+                vec![
+                    "numerics.phase_divergence=false",
+                    "numerics.phase_divergence_renormalised=true",
+                ],
+                true,
+            ),
+            (
+                vec![
+                    "numerics.phase_divergence=true",
+                    "numerics.phase_divergence_renormalised=true",
+                ],
+                false,
+            ),
+        ] {
+            let sets: Vec<String> = sets.into_iter().map(String::from).collect();
+            let s = Scene::parse_with(text, &sets).expect("parses");
+            let errors = s.validate();
+            let named = errors.iter().find(|e| e.field == field);
+            assert_eq!(named.is_some(), bad, "{sets:?}: {errors:?}");
+            if !bad {
+                let k = crate::build::settings::<2>(&s);
+                assert!(k.phase_divergence && k.phase_divergence_renormalised);
+            }
+        }
+        // The sealed sloshing tank carries it.
+        let slosh = crate::builtin::get("sloshing-air").expect("built-in").text;
+        let k = crate::build::settings::<2>(&Scene::parse_with(slosh, &[]).expect("parses"));
+        assert!(k.phase_divergence && k.phase_divergence_renormalised);
     }
 
     #[test]
