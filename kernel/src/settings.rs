@@ -324,6 +324,9 @@ pub struct StepSettings<const D: usize> {
     /// so dropping some breaks their consistency (Σ G_j h_j = 1); measured on the 1D water
     /// column it removes a first-step pressure jump at the interface but does not make the run
     /// stable, and at v0 = 0.2 m/s the period error is 0.96 % with it and 0.56 % without.
+    /// The gas rows then no longer read the liquid's velocity: without
+    /// [`Self::gas_smoothing`] tying the gas particles to their neighbours, water under air at
+    /// rest (`two-layer-box`) blows up within 0.6 s; with it, it rests.
     pub phase_divergence: bool,
     /// With [`Self::phase_divergence`]: the own-phase sum renormalised so it is exact for a
     /// linear velocity field, `∇·v = tr(M⁻¹ T)` with `M = Σ_own G_j h_jᵀ` and

@@ -65,6 +65,20 @@ const VARIANTS: &[(&str, &str, Edit)] = &[
             s.numerics.bubble_cluster_below = Some(5);
         },
     ),
+    (
+        "two-layer-box",
+        "gas smoothing 0.5 (numerics.gas_smoothing)",
+        |s| s.numerics.gas_smoothing = Some(0.5),
+    ),
+    (
+        "two-layer-box",
+        "own-phase divergence, renormalised, with gas smoothing 0.5 (which it needs)",
+        |s| {
+            s.numerics.gas_smoothing = Some(0.5);
+            s.numerics.phase_divergence = Some(true);
+            s.numerics.phase_divergence_renormalised = Some(true);
+        },
+    ),
     ("injection-2d", "as the scene (moving wall)", |_| {}),
     ("injection-2d", "moving walls off", |s| {
         without(s, Effect::MovingWalls);
