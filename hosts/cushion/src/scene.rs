@@ -2049,10 +2049,6 @@ mod tests {
                 assert!(k.phase_divergence && k.phase_divergence_renormalised);
             }
         }
-        // The sealed sloshing tank carries it.
-        let slosh = crate::builtin::get("sloshing-air").expect("built-in").text;
-        let k = crate::build::settings::<2>(&Scene::parse_with(slosh, &[]).expect("parses"));
-        assert!(k.phase_divergence && k.phase_divergence_renormalised);
     }
 
     #[test]

@@ -31,7 +31,8 @@
 //! 4.0 s and 1.23 % by 4.375 s. With the scene's interface set (session 21): water volume
 //! within 0.771 %, closest pair 0.554 L0, pocket within 0.02 %, kinetic energy ≤ 0.071 of the
 //! budget; 9 000 steps, 284 s here among four runs. With the renormalised own-phase divergence
-//! (session 23): water volume within 0.729 % (1.061 % with the plain own-phase sum), closest
+//! added (`phase_divergence` and `phase_divergence_renormalised`, session 23, which the scene
+//! leaves off): water volume within 0.729 % (1.061 % with the plain own-phase sum), closest
 //! pair 0.522 L0, pocket within 0.04 %; at rest 0.0070 m/s, volume 0.002 %. The paper's violent impact at ≈ 6.4 s is not
 //! reached in the suite: it stops where the volume still holds (below; with the set, run on by
 //! hand in session 22: 0.891 % at 4.75 s, 1.39 % at 5.0 s, 3.04 % at 5.5 s). About 2–5 minutes
