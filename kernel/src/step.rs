@@ -1585,10 +1585,14 @@ impl<'a, const D: usize, S: LinearSolver> Simulation<'a, D, S> {
     /// particle's own phase only.
     fn divergence(&self, i: usize, own_phase: bool, velocity: impl Fn(usize) -> Vector<D>) -> f64 {
         let ph = self.particles.phase_all();
-        let vi = velocity(i);
         if own_phase && self.settings.phase_divergence_renormalised {
-            return self.own_phase_divergence(i, &velocity);
+            // StepSettings::phase_divergence_renormalised.
+            let x = self.particles.position_all();
+            return self
+                .gfd
+                .renormalised_divergence(i, x, &velocity, |j| ph[j] == ph[i]);
         }
+        let vi = velocity(i);
         let mut d = 0.0;
         for (&j, g) in self
             .gfd
@@ -1603,16 +1607,6 @@ impl<'a, const D: usize, S: LinearSolver> Simulation<'a, D, S> {
             d += g.dot(&(velocity(j) - vi));
         }
         d
-    }
-
-    /// See [`StepSettings::phase_divergence_renormalised`] and
-    /// [`GfdOperator::renormalised_divergence`].
-    fn own_phase_divergence(&self, i: usize, velocity: &impl Fn(usize) -> Vector<D>) -> f64 {
-        let ph = self.particles.phase_all();
-        self.gfd
-            .renormalised_divergence(i, self.particles.position_all(), velocity, |j| {
-                ph[j] == ph[i]
-            })
     }
 
     /// ρ̄_ij of Eqs. 12–13 (see [`StepSettings::spacing_weighted_interface`]).
