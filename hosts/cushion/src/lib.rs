@@ -20,7 +20,7 @@ pub mod vtk;
 use std::path::PathBuf;
 use std::sync::atomic::AtomicBool;
 
-/// Set by Ctrl-C: the run stops after the current step.
+/// Set by Ctrl-C, SIGTERM or SIGHUP: the run stops after the current step.
 pub static STOP: AtomicBool = AtomicBool::new(false);
 
 /// A failure the user should read: what went wrong, and the exit code it maps to.

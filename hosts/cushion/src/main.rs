@@ -16,7 +16,8 @@
 //! - `cushion compare RUN… --probe NAME`: a probe's history from several runs on one plot.
 //!
 //! Exit codes: 0 success, 1 a run that failed (solver, blow-up, I/O), 2 bad input (scene,
-//! arguments), 130 interrupted by Ctrl-C (outputs written so far are kept).
+//! arguments), 130 interrupted by Ctrl-C, SIGTERM or SIGHUP (outputs written so far are kept, the
+//! summary says `interrupted`; a run killed outright leaves a summary saying `running`).
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -298,7 +299,8 @@ fn execute(command: Command) -> Result<(), Failure> {
         } => {
             let (s, origin) = load(&scene)?;
             let out = out.unwrap_or_else(|| run::default_out(&s));
-            // Ctrl-C: stop after the current step; a second one is not caught specially.
+            // Ctrl-C, SIGTERM, SIGHUP: stop after the current step; a second one is not caught
+            // specially.
             let _ = ctrlc::set_handler(|| STOP.store(true, Ordering::Relaxed));
             eprintln!(
                 "running {origin}: {}, output in {}",

@@ -27,7 +27,7 @@ use crate::{Failure, STOP};
 pub enum Outcome {
     /// Reached the end time.
     Completed,
-    /// Stopped by Ctrl-C after a step.
+    /// Stopped by Ctrl-C, SIGTERM or SIGHUP after a step.
     Interrupted,
     /// A step failed (the kernel's error).
     Failed(String),
@@ -1234,6 +1234,9 @@ fn drive<const D: usize, S: LinearSolver, B: Boundary<D>>(
         writer.frame(&sim, false)?;
         next_frame += frame_every;
     }
+    // Until the final summary replaces it, `summary.json` says the run is under way (and how far
+    // it got): a run killed outright (SIGKILL, a lost machine) leaves that, not an earlier run's.
+    write_running_summary(ctx.out, scene, sim.time(), totals.steps, 0.0)?;
     let mut next_checkpoint = ctx
         .checkpoint_every
         .map(|dt| (sim.time() / dt).floor() * dt + dt);
@@ -1313,6 +1316,13 @@ fn drive<const D: usize, S: LinearSolver, B: Boundary<D>>(
             }
             // The probes so far, with each frame: a killed run keeps them.
             table.write_csv(&ctx.out.join("probes.csv"))?;
+            write_running_summary(
+                ctx.out,
+                scene,
+                t,
+                totals.steps,
+                started.elapsed().as_secs_f64(),
+            )?;
             last_csv = Instant::now();
             memory.sample(t, started.elapsed().as_secs_f64());
             output::write_atomic(&ctx.out.join("memory.csv"), memory.csv().as_bytes())?;
@@ -1339,6 +1349,13 @@ fn drive<const D: usize, S: LinearSolver, B: Boundary<D>>(
         // Keep the probe file current on long runs (rewritten atomically).
         if last_csv.elapsed().as_secs_f64() > 30.0 {
             table.write_csv(&ctx.out.join("probes.csv"))?;
+            write_running_summary(
+                ctx.out,
+                scene,
+                t,
+                totals.steps,
+                started.elapsed().as_secs_f64(),
+            )?;
             last_csv = Instant::now();
         }
         progress.update(t, totals.steps);
@@ -1550,6 +1567,32 @@ fn drive<const D: usize, S: LinearSolver, B: Boundary<D>>(
         print_summary(&summary, ctx.out);
     }
     Ok(outcome)
+}
+
+/// The summary of a run still going: `status = "running"`, how far it got (t, steps, wall time)
+/// when it was written. The readers of a summary (`compare`, `ensemble`) read these fields of a
+/// finished one too.
+fn write_running_summary(
+    out: &Path,
+    scene: &Scene,
+    simulated_time_s: f64,
+    steps: u64,
+    wall_time_s: f64,
+) -> Result<(), Failure> {
+    let json = serde_json::json!({
+        "scene": scene.name,
+        "description": scene.description,
+        "dimension": scene.dimension,
+        "spacing_m": scene.spacing,
+        "status": "running",
+        "steps": steps,
+        "simulated_time_s": simulated_time_s,
+        "end_time_s": scene.end_time,
+        "wall_time_s": wall_time_s,
+    });
+    let text = serde_json::to_string_pretty(&json)
+        .map_err(|e| Failure::run(format!("cannot encode the summary: {e}")))?;
+    output::write_atomic(&out.join("summary.json"), text.as_bytes())
 }
 
 fn print_summary(s: &Summary<'_>, out: &Path) {

@@ -408,7 +408,18 @@ fn a_failing_run_exits_1_and_keeps_its_outputs() {
 
 #[test]
 fn ctrl_c_stops_cleanly_and_keeps_outputs() {
-    let dir = scratch("interrupt");
+    interrupted_by("INT");
+}
+
+/// `kill` (SIGTERM) and a closed terminal (SIGHUP) stop a run as Ctrl-C does.
+#[test]
+fn sigterm_and_sighup_stop_cleanly_and_keep_outputs() {
+    interrupted_by("TERM");
+    interrupted_by("HUP");
+}
+
+fn interrupted_by(signal: &str) {
+    let dir = scratch(&format!("interrupt_{signal}"));
     let child = Command::new(env!("CARGO_BIN_EXE_cushion"))
         .args([
             "run",
@@ -429,14 +440,14 @@ fn ctrl_c_stops_cleanly_and_keeps_outputs() {
     }
     std::thread::sleep(std::time::Duration::from_millis(500));
     let killed = Command::new("kill")
-        .args(["-INT", &child.id().to_string()])
+        .args([&format!("-{signal}"), &child.id().to_string()])
         .status()
         .expect("kill");
     assert!(killed.success());
     let o = child.wait_with_output().expect("wait");
-    assert_eq!(o.status.code(), Some(130), "{}", text(&o));
+    assert_eq!(o.status.code(), Some(130), "SIG{signal}: {}", text(&o));
     let s = summary(&dir);
-    assert_eq!(s["status"], "interrupted");
+    assert_eq!(s["status"], "interrupted", "SIG{signal}");
     let steps = s["steps"].as_u64().expect("steps");
     assert!(steps > 0 && s["simulated_time_s"].as_f64().expect("t") < 2.5);
     check_probes(&dir, &["P1 (Pa)", "front (m)", "water energy (J/m)"], steps);

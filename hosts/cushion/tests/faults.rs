@@ -179,6 +179,17 @@ fn sigkill_mid_run_leaves_every_written_file_complete() {
         }
         checked += 1;
     }
+    // The summary says the run was under way, and how far it got: not `completed`, and at
+    // least as far as the last frame before the 0.1 s snapshot.
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).expect("summary"))
+            .expect("summary parses");
+    assert_eq!(summary["status"], "running", "{summary}");
+    let t = summary["simulated_time_s"].as_f64().expect("t");
+    assert!(
+        t >= 0.09 && summary["steps"].as_u64().expect("steps") > 0,
+        "{summary}"
+    );
     // Every frame the index lists exists.
     let pvd = std::fs::read_to_string(out.join("frames.pvd")).expect("pvd");
     for file in pvd
