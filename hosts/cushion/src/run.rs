@@ -616,6 +616,12 @@ struct Retired {
 }
 
 #[derive(Serialize)]
+struct ResumedFrom {
+    time_s: f64,
+    step: u64,
+}
+
+#[derive(Serialize)]
 struct Summary<'a> {
     scene: &'a str,
     description: &'a str,
@@ -630,6 +636,11 @@ struct Summary<'a> {
     retired: BTreeMap<String, Retired>,
     particles_total: usize,
     effects: Vec<&'static str>,
+    /// Set for a run resumed from a checkpoint: the steps, wall time, per-step figures and
+    /// counts below are the resumed part's (from this time and step on), the probes the
+    /// whole run's.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    resumed_from: Option<ResumedFrom>,
     steps: u64,
     simulated_time_s: f64,
     end_time_s: f64,
@@ -1468,6 +1479,10 @@ fn drive<const D: usize, S: LinearSolver, B: Boundary<D>>(
         particles,
         retired,
         effects: scene.effects.iter().map(|e| e.name()).collect(),
+        resumed_from: ctx.resume.map(|c| ResumedFrom {
+            time_s: c.time,
+            step: c.steps,
+        }),
         steps: totals.steps,
         simulated_time_s: sim.time(),
         end_time_s: scene.end_time,
@@ -1612,6 +1627,12 @@ fn print_summary(s: &Summary<'_>, out: &Path) {
         s.wall_time_s,
         s.ms_per_step
     );
+    if let Some(r) = &s.resumed_from {
+        println!(
+            "resumed at t = {:.4} s (step {}): steps, wall time and the counts below are from there on",
+            r.time_s, r.step
+        );
+    }
     if let Some(e) = &s.error {
         println!("error: {e}");
     }

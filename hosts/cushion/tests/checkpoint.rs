@@ -64,6 +64,14 @@ fn resume_continues_a_run_from_its_checkpoint() {
         serde_json::from_str(&std::fs::read_to_string(part.join("summary.json")).expect("s"))
             .expect("json");
     assert_eq!(summary["status"], "completed");
+    // It says where it was resumed, and its steps are the resumed part's (a probe row a step).
+    assert_eq!(summary["resumed_from"]["step"], 100, "{summary}");
+    assert!((summary["resumed_from"]["time_s"].as_f64().expect("t") - 0.1).abs() < 1e-9);
+    assert_eq!(
+        summary["steps"].as_u64().expect("steps") as usize,
+        b.len() - at,
+        "{summary}"
+    );
     assert!(
         b.last().expect("rows")[0] >= 0.3 - 1e-9,
         "resumed to the end"
