@@ -79,6 +79,31 @@ const VARIANTS: &[(&str, &str, Edit)] = &[
             s.numerics.phase_divergence_renormalised = Some(true);
         },
     ),
+    // The interface set's switches (sloshing-air, dam-break-2p), one at a time.
+    (
+        "two-layer-box",
+        "particle shifting on, the gas's too, across phases (numerics.shift_gas, shift_across_phases)",
+        |s| {
+            s.effects.push(Effect::Shifting);
+            s.numerics.shift_gas = Some(true);
+            s.numerics.shift_across_phases = Some(true);
+        },
+    ),
+    (
+        "two-layer-box",
+        "density filter (numerics.density_filter)",
+        |s| s.numerics.density_filter = Some(true),
+    ),
+    (
+        "two-layer-box",
+        "M-matrix guard (numerics.m_matrix_guard)",
+        |s| s.numerics.m_matrix_guard = Some(true),
+    ),
+    (
+        "two-layer-box",
+        "gas rows reaching the water, 3.1 L0 (numerics.gas_cross_phase_radius)",
+        |s| s.numerics.gas_cross_phase_radius = Some(3.1),
+    ),
     ("injection-2d", "as the scene (moving wall)", |_| {}),
     ("injection-2d", "moving walls off", |s| {
         without(s, Effect::MovingWalls);
