@@ -1326,14 +1326,7 @@ fn drive<const D: usize, S: LinearSolver, B: Boundary<D>>(
                 next_frame += frame_every;
             }
             // The probes so far, with each frame: a killed run keeps them.
-            table.write_csv(&ctx.out.join("probes.csv"))?;
-            write_running_summary(
-                ctx.out,
-                scene,
-                t,
-                totals.steps,
-                started.elapsed().as_secs_f64(),
-            )?;
+            write_progress(ctx.out, scene, &table, totals.steps, started.elapsed())?;
             last_csv = Instant::now();
             memory.sample(t, started.elapsed().as_secs_f64());
             output::write_atomic(&ctx.out.join("memory.csv"), memory.csv().as_bytes())?;
@@ -1359,14 +1352,7 @@ fn drive<const D: usize, S: LinearSolver, B: Boundary<D>>(
         }
         // Keep the probe file current on long runs (rewritten atomically).
         if last_csv.elapsed().as_secs_f64() > 30.0 {
-            table.write_csv(&ctx.out.join("probes.csv"))?;
-            write_running_summary(
-                ctx.out,
-                scene,
-                t,
-                totals.steps,
-                started.elapsed().as_secs_f64(),
-            )?;
+            write_progress(ctx.out, scene, &table, totals.steps, started.elapsed())?;
             last_csv = Instant::now();
         }
         progress.update(t, totals.steps);
@@ -1584,9 +1570,22 @@ fn drive<const D: usize, S: LinearSolver, B: Boundary<D>>(
     Ok(outcome)
 }
 
-/// The summary of a run still going: `status = "running"`, how far it got (t, steps, wall time)
-/// when it was written. The readers of a summary (`compare`, `ensemble`) read these fields of a
-/// finished one too.
+/// The probes so far (`probes.csv`) and the summary of a run still going: `status = "running"`,
+/// how far it got (t, steps, wall time). The readers of a summary (`compare`, `ensemble`) read
+/// these fields of a finished one too.
+fn write_progress(
+    out: &Path,
+    scene: &Scene,
+    table: &ProbeTable,
+    steps: u64,
+    wall: std::time::Duration,
+) -> Result<(), Failure> {
+    table.write_csv(&out.join("probes.csv"))?;
+    let t = table.last().map_or(0.0, |(t, _)| t);
+    write_running_summary(out, scene, t, steps, wall.as_secs_f64())
+}
+
+/// `summary.json` saying the run is under way at `simulated_time_s`.
 fn write_running_summary(
     out: &Path,
     scene: &Scene,
