@@ -502,6 +502,14 @@ pub struct StepSettings<const D: usize> {
     /// pocket of a handful of air particles in the water, each with a few gas neighbours, is
     /// not caught by `bubble_below` below that handful. 0 (the default) turns this off.
     pub bubble_cluster_below: usize,
+    /// A gas particle becomes a bubble (by [`StepSettings::bubble_below`] or
+    /// [`StepSettings::bubble_cluster_below`]) only once the rule has held for it this long
+    /// (s) without a break: air entrained into the liquid, which stays dispersed, against air
+    /// caught for a moment (the cushion squeezed out ahead of a wave front, cut off from the
+    /// rest of the gas for a few steps), which keeps its equation of state. The time since
+    /// the rule began to hold is kept per particle and carried by checkpoints. 0 (the
+    /// default): at once.
+    pub bubble_after: f64,
     /// The gas fills what the liquid leaves of a closed, rigid container, so its total volume
     /// is fixed: after each solve every pressure (gas and liquid) is shifted by one constant so
     /// that the gas particles' volumes by the equation of state, `Σ ρ₀/ρ(p)` over the gas,
@@ -570,6 +578,7 @@ impl<const D: usize> StepSettings<D> {
             bubble_below: 0,
             droplet_cluster_below: 0,
             bubble_cluster_below: 0,
+            bubble_after: 0.0,
             closed_gas_volume: false,
             m_matrix_guard: false,
         }
@@ -700,6 +709,9 @@ impl<const D: usize> StepSettings<D> {
                 self.density_support,
                 "a length in (0, gfd.support]",
             );
+        }
+        if !(self.bubble_after.is_finite() && self.bubble_after >= 0.0) {
+            return bad("bubble_after", self.bubble_after, "a finite time >= 0");
         }
         if let Some(eps) = self.gas_smoothing
             && !(eps > 0.0 && eps <= 1.0)

@@ -409,6 +409,10 @@ pub struct StepState<'s, const D: usize> {
     pub predicted: &'s [Vector<D>],
     /// The operators' density per point (fluid then ghosts) of the last step.
     pub density: &'s [f64],
+    /// Per fluid particle, the time (s) since which the bubble rule has held for it without a
+    /// break, `+∞` where it does not ([`StepSettings::bubble_after`]). Empty: none (a state
+    /// from before this was kept).
+    pub bubble_since: &'s [f64],
 }
 
 /// Scratch of the step, one entry per fluid particle unless said otherwise.
@@ -441,6 +445,10 @@ pub struct WorkBuffers<'a, const D: usize> {
     /// (first `fluid` entries) and its cluster's size (the next `fluid`): twice the fluid
     /// capacity.
     pub cluster: Slots<'a, u32>,
+    /// Per fluid particle, the time (s) since which the bubble rule has held for it without a
+    /// break, `+∞` where it does not ([`StepSettings::bubble_after`]); carried from step to
+    /// step.
+    pub bubble_since: Slots<'a, f64>,
 }
 
 #[cfg(feature = "std")]
@@ -458,6 +466,7 @@ impl<const D: usize> WorkBuffers<'static, D> {
             predicted: Slots::boxed(fluid, Vector::<D>::zeros()),
             interface_distance: Slots::boxed(fluid, 0.0),
             cluster: Slots::boxed(2 * fluid, 0),
+            bubble_since: Slots::boxed(fluid, f64::INFINITY),
         }
     }
 }
@@ -523,6 +532,7 @@ impl<'a, const D: usize, S: LinearSolver> Simulation<'a, D, S> {
                 fluid_capacity,
             ),
             ("work.cluster", work.cluster.len(), 2 * fluid_capacity),
+            ("work.bubble_since", work.bubble_since.len(), fluid_capacity),
             ("work.density", work.density.len(), particles.capacity()),
         ] {
             if len != needed {
@@ -660,6 +670,7 @@ impl<'a, const D: usize, S: LinearSolver> Simulation<'a, D, S> {
             old_gradient: &self.work.old_gradient[..n],
             predicted: &self.work.predicted[..n],
             density: &self.work.density[..self.particles.total()],
+            bubble_since: &self.work.bubble_since[..n],
         }
     }
 
@@ -733,6 +744,20 @@ impl<'a, const D: usize, S: LinearSolver> Simulation<'a, D, S> {
                 });
             }
             self.work.density[..total].copy_from_slice(state.density);
+        }
+        // After the stencils, whose droplet and bubble marks read the time: the state's marks
+        // and bubble times are the last step's.
+        self.particles.flags_mut().copy_from_slice(state.flags);
+        match state.bubble_since.len() {
+            0 => self.work.bubble_since[..n].fill(f64::INFINITY),
+            len if len == n => self.work.bubble_since[..n].copy_from_slice(state.bubble_since),
+            len => {
+                return Err(KernelError::BufferLength {
+                    buffer: "state.bubble_since",
+                    len,
+                    needed: n,
+                });
+            }
         }
         self.time = state.time;
         self.steps = state.steps;
@@ -893,9 +918,10 @@ impl<'a, const D: usize, S: LinearSolver> Simulation<'a, D, S> {
         let ctx = self.begin_context(0.0);
         let gravity = self.gravity(boundary, &ctx);
         self.make_ghosts(boundary, ctx.time, gravity)?;
+        let n = self.particles.len();
+        self.work.bubble_since[..n].fill(f64::INFINITY);
         self.stencils()?;
         self.classify(boundary)?;
-        let n = self.particles.len();
         let mut n0: f64 = 0.0;
         for i in 0..n {
             let ni = self.number_density(i, boundary, 0.0);
@@ -1147,6 +1173,7 @@ impl<'a, const D: usize, S: LinearSolver> Simulation<'a, D, S> {
             let last = self.particles.len() - 1;
             self.work.density.swap(i, last);
             self.work.old_gradient.swap(i, last);
+            self.work.bubble_since.swap(i, last);
             if let Some(p) = self.particles.swap_remove(i)
                 && let Some(count) = retired.get_mut(p.phase.0 as usize)
             {
@@ -2313,9 +2340,17 @@ impl<'a, const D: usize, S: LinearSolver> Simulation<'a, D, S> {
                 && (overlapped
                     || few > 0 && self.own_phase_neighbours(i) < few
                     || small(self.settings.droplet_cluster_below));
-            let bubble = gas
+            let rule = gas
                 && (few_gas > 0 && self.own_phase_neighbours(i) < few_gas
                     || small(self.settings.bubble_cluster_below));
+            // How long the rule has held (StepSettings::bubble_after).
+            let since = &mut self.work.bubble_since[i];
+            if !rule {
+                *since = f64::INFINITY;
+            } else if *since > self.time {
+                *since = self.time;
+            }
+            let bubble = rule && self.time - *since >= self.settings.bubble_after;
             self.bubbles += usize::from(bubble);
             let flags = &mut self.particles.fields_mut().flags[i];
             flags.set(ParticleFlags::DROPLET, droplet);

@@ -71,6 +71,7 @@ pub struct Storage<
     column_slot: [u32; N],
     interface_distance: [f64; N],
     cluster: [[u32; 2]; N],
+    bubble_since: [f64; N],
 }
 
 impl<const D: usize, const N: usize, const P: usize, const K: usize, const E: usize, const C: usize>
@@ -126,6 +127,7 @@ impl<const D: usize, const N: usize, const P: usize, const K: usize, const E: us
             column_slot: [u32::MAX; N],
             interface_distance: [0.0; N],
             cluster: [[0; 2]; N],
+            bubble_since: [f64::INFINITY; N],
         }
     }
 
@@ -210,6 +212,7 @@ impl<const D: usize, const N: usize, const P: usize, const K: usize, const E: us
                 column_slot: Slots::Borrowed(&mut self.column_slot),
                 interface_distance: Slots::Borrowed(&mut self.interface_distance),
                 cluster: Slots::Borrowed(self.cluster.as_flattened_mut()),
+                bubble_since: Slots::Borrowed(&mut self.bubble_since),
             },
             solver,
         )

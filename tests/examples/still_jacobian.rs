@@ -115,6 +115,7 @@ fn main() {
             old_gradient: &og,
             predicted: &pred,
             density: &dens,
+            bubble_since: &[],
         };
         sim.restore(&state, &ghosts).unwrap();
         sim.step(&mut plugins).unwrap();

@@ -151,6 +151,9 @@ pub fn settings<const D: usize>(scene: &Scene) -> StepSettings<D> {
     if let Some(k) = n.bubble_cluster_below {
         s.bubble_cluster_below = k;
     }
+    if let Some(t) = n.bubble_after {
+        s.bubble_after = t;
+    }
     if let Some(w) = n.droplet_one_way {
         s.droplet_one_way = w;
     }

@@ -121,6 +121,11 @@ pub struct Checkpoint {
     pub ghost_pressure: Vec<f64>,
     /// … whether each counts in the density.
     pub ghost_in_density: Vec<bool>,
+    /// `numerics.bubble_after`: (particle, time in s since which the bubble rule has held
+    /// for it) for the particles it holds for; absent in older checkpoints (every such time
+    /// then starts again at the resumed step).
+    #[serde(default)]
+    pub bubble_since: Vec<(u32, f64)>,
     /// Probe rows so far, flat: t and the probes' values per row.
     pub probe_data: Vec<f64>,
     /// Frames so far (time, file).
@@ -292,6 +297,13 @@ fn checkpoint<const D: usize, S: LinearSolver>(
         old_gradient: flatten(st.old_gradient),
         predicted: flatten(st.predicted),
         density: st.density.to_vec(),
+        bubble_since: st
+            .bubble_since
+            .iter()
+            .enumerate()
+            .filter(|(_, t)| t.is_finite())
+            .map(|(i, &t)| (i as u32, t))
+            .collect(),
         ghost_position: ghosts
             .iter()
             .flat_map(|g| g.position.iter().copied().collect::<Vec<_>>())
@@ -407,6 +419,18 @@ fn restore<const D: usize, S: LinearSolver>(
             in_density: c.ghost_in_density[k],
         })
         .collect();
+    let mut bubble_since = vec![f64::INFINITY; c.mass.len()];
+    for &(i, t) in &c.bubble_since {
+        match bubble_since.get_mut(i as usize) {
+            Some(since) if t.is_finite() => *since = t,
+            _ => {
+                return Err(Failure::input(format!(
+                    "the checkpoint's bubble_since names particle {i} at {t} s: not a particle \
+                     of the checkpoint, or not a finite time"
+                )));
+            }
+        }
+    }
     let state = cushion_kernel::step::StepState {
         time: c.time,
         steps: c.steps,
@@ -422,6 +446,7 @@ fn restore<const D: usize, S: LinearSolver>(
         old_gradient: &old_gradient,
         predicted: &predicted,
         density: &c.density,
+        bubble_since: &bubble_since,
     };
     sim.restore(&state, &ghosts).map_err(|e| {
         Failure::input(format!(

@@ -737,6 +737,10 @@ pub struct Numerics {
     /// `StepSettings::bubble_cluster_below`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub bubble_cluster_below: Option<usize>,
+    /// A gas particle becomes a bubble only once `bubble_below` or `bubble_cluster_below` has
+    /// held for it this long, in s (default 0, at once; see `StepSettings::bubble_after`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub bubble_after: Option<f64>,
     /// Droplets are carried by the gas around them but do not displace it (default false; see
     /// `StepSettings::droplet_one_way`). Needs `droplet_below` or `droplet_cluster_below`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -1572,6 +1576,21 @@ impl Scene {
                 e.add(field, k, "must be in 0..=1000 particles");
             }
         }
+        if let Some(t) = n.bubble_after {
+            if !(t.is_finite() && t >= 0.0) {
+                e.add("numerics.bubble_after", t, "must be a finite time >= 0 s");
+            } else if t > 0.0
+                && n.bubble_below.unwrap_or(0) == 0
+                && n.bubble_cluster_below.unwrap_or(0) == 0
+            {
+                e.add(
+                    "numerics.bubble_after",
+                    t,
+                    "needs numerics.bubble_below or numerics.bubble_cluster_below > 0 (which \
+                     particles are bubbles)",
+                );
+            }
+        }
         if n.droplet_one_way == Some(true)
             && n.droplet_below.unwrap_or(0) == 0
             && n.droplet_cluster_below.unwrap_or(0) == 0
@@ -2066,6 +2085,46 @@ mod tests {
                 if let Some(e) = named {
                     assert!(e.to_string().contains("1001"), "{e}");
                 }
+            }
+        }
+    }
+
+    #[test]
+    fn bubble_after_is_a_time_and_needs_a_bubble_rule() {
+        let text = crate::builtin::get("two-layer-box").expect("built-in").text;
+        for (sets, bad) in [
+            (vec!["numerics.bubble_after=0.0"], false),
+            (vec!["numerics.bubble_after=0.01"], true),
+            (
+                vec![
+                    "numerics.bubble_after=0.01",
+                    "numerics.bubble_cluster_below=6",
+                ],
+                false,
+            ),
+            (
+                vec!["numerics.bubble_after=0.01", "numerics.bubble_below=3"],
+                false,
+            ),
+            (
+                vec!["numerics.bubble_after=-0.01", "numerics.bubble_below=3"],
+                true,
+            ),
+        ] {
+            let sets: Vec<String> = sets.into_iter().map(String::from).collect();
+            let s = Scene::parse_with(text, &sets).expect("parses");
+            let errors = s.validate();
+            let named = errors.iter().find(|e| e.field == "numerics.bubble_after");
+            assert_eq!(named.is_some(), bad, "{sets:?}: {errors:?}");
+            if !bad {
+                let k = crate::build::settings::<2>(&s);
+                let t: f64 = sets[0]
+                    .rsplit('=')
+                    .next()
+                    .expect("value")
+                    .parse()
+                    .expect("t");
+                assert_eq!(k.bubble_after, t);
             }
         }
     }

@@ -194,3 +194,53 @@ fn resume_with_more_frames_starts_them_at_the_checkpoint() {
         );
     }
 }
+
+/// `numerics.bubble_after` keeps, per particle, the time since which the bubble rule has held:
+/// a checkpoint taken while the one air particle of docs/reproducers/bubble-in-water.toml waits
+/// to become a bubble carries that time, and the resumed run marks it at the same step as the
+/// uninterrupted one (probes bit for bit).
+#[test]
+fn resume_carries_the_bubble_wait() {
+    let (whole, part) = (scratch("ck_bubble_whole"), scratch("ck_bubble_part"));
+    let p = |d: &Path| d.to_str().expect("path").to_string();
+    let scene =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../docs/reproducers/bubble-in-water.toml");
+    let sets = [
+        "--set",
+        "numerics.bubble_below=3",
+        "--set",
+        "numerics.bubble_after=0.05",
+        "--set",
+        "output.frame_every=1",
+    ];
+    let run = |out: &Path, end: &str, extra: &[&str]| {
+        let end = format!("end_time={end}");
+        let out = p(out);
+        let scene = p(&scene);
+        let mut args = vec!["run", &scene, "--out", &out, "--set", &end];
+        args.extend(sets);
+        args.extend(extra);
+        cushion(&args);
+    };
+    run(&whole, "0.1", &[]);
+    run(&part, "0.03", &["--checkpoint-every", "0.03"]);
+    let checkpoint = part.join("checkpoint.json");
+    let text = std::fs::read_to_string(&checkpoint).expect("checkpoint");
+    let c: serde_json::Value = serde_json::from_str(&text).expect("json");
+    let waiting = c["bubble_since"].as_array().expect("bubble_since");
+    assert_eq!(waiting.len(), 1, "the air particle waits: {waiting:?}");
+    assert_eq!(waiting[0][1].as_f64(), Some(0.0), "since the start");
+    cushion(&["resume", &p(&checkpoint), "--set", "end_time=0.1"]);
+    let (a, b) = (rows(&whole), rows(&part));
+    assert_eq!(a.len(), b.len());
+    assert_eq!(a, b, "probes bit for bit");
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(part.join("summary.json")).expect("summary"))
+            .expect("json");
+    let bubbles = summary["bubbles"]["mean_per_step"].as_f64().expect("mean");
+    println!(
+        "resumed at {} s: {bubbles} bubbles a step after it",
+        c["time"]
+    );
+    assert!(bubbles > 0.5 && bubbles < 1.0, "{bubbles}");
+}

@@ -950,3 +950,39 @@ fn a_bubble_moves_with_the_water_at_the_waters_pressure() {
     println!("without the rule: {}", summary["status"]);
     assert_eq!(summary["status"], "failed", "the gas particle in water ran");
 }
+
+/// `numerics.bubble_after`: the same air particle in water becomes a bubble only once the rule
+/// has held for it that long. With 0.02 s, the steps before 0.02 s count no bubble and every
+/// step after it one; the summary's mean is that share of the steps.
+#[test]
+fn a_bubble_waits_for_bubble_after() {
+    let scene = reproducer("bubble-in-water.toml");
+    let scene = scene.to_str().expect("path");
+    let sets = [
+        "numerics.bubble_below=3",
+        "numerics.bubble_after=0.02",
+        "end_time=0.1",
+    ];
+    let (out, _, summary) = run_completed(scene, "interface_bubble_after", &sets);
+    let steps = summary["steps"].as_f64().expect("steps");
+    let mean = summary["bubbles"]["mean_per_step"].as_f64().expect("mean");
+    // Each step marks at its start time; the probes' rows are at the ends of the steps.
+    let probes = std::fs::read_to_string(out.join("probes.csv")).expect("probes");
+    let ends: Vec<f64> = probes
+        .lines()
+        .skip(1)
+        .filter_map(|l| l.split(',').next()?.parse().ok())
+        .collect();
+    let mut start = 0.0;
+    let mut waited = 0;
+    for &t in &ends {
+        waited += usize::from(start < 0.02 - 1e-12);
+        start = t;
+    }
+    let expected = (steps - waited as f64) / steps;
+    println!(
+        "{steps} steps, {waited} of them before 0.02 s: {mean} bubbles a step (expected {expected})"
+    );
+    assert!(waited > 0 && (waited as f64) < steps, "{waited} of {steps}");
+    assert!((mean - expected).abs() < 1e-9, "{mean} against {expected}");
+}
