@@ -510,6 +510,12 @@ pub struct StepSettings<const D: usize> {
     /// the rule began to hold is kept per particle and carried by checkpoints. 0 (the
     /// default): at once.
     pub bubble_after: f64,
+    /// A gas particle within one spacing of a wall (its own mirror image closer than 2 L0)
+    /// is never a bubble: air on a wall (the film a front runs over, the air caught in a
+    /// corner) is held by the wall, not dispersed in the liquid, and keeps its equation of
+    /// state. Only with [`StepSettings::bubble_below`] or
+    /// [`StepSettings::bubble_cluster_below`]; off by default.
+    pub bubble_off_walls: bool,
     /// The gas fills what the liquid leaves of a closed, rigid container, so its total volume
     /// is fixed: after each solve every pressure (gas and liquid) is shifted by one constant so
     /// that the gas particles' volumes by the equation of state, `Σ ρ₀/ρ(p)` over the gas,
@@ -579,6 +585,7 @@ impl<const D: usize> StepSettings<D> {
             droplet_cluster_below: 0,
             bubble_cluster_below: 0,
             bubble_after: 0.0,
+            bubble_off_walls: false,
             closed_gas_volume: false,
             m_matrix_guard: false,
         }

@@ -2342,7 +2342,8 @@ impl<'a, const D: usize, S: LinearSolver> Simulation<'a, D, S> {
                     || small(self.settings.droplet_cluster_below));
             let rule = gas
                 && (few_gas > 0 && self.own_phase_neighbours(i) < few_gas
-                    || small(self.settings.bubble_cluster_below));
+                    || small(self.settings.bubble_cluster_below))
+                && !(self.settings.bubble_off_walls && self.on_a_wall(i));
             // How long the rule has held (StepSettings::bubble_after).
             let since = &mut self.work.bubble_since[i];
             if !rule {
@@ -2397,6 +2398,18 @@ impl<'a, const D: usize, S: LinearSolver> Simulation<'a, D, S> {
             parent[i] = r as u32;
             size[r] += 1;
         }
+    }
+
+    /// Whether `i`'s own mirror image is among its neighbours closer than 2 L0: `i` is within
+    /// one spacing of a wall ([`StepSettings::bubble_off_walls`]).
+    fn on_a_wall(&self, i: usize) -> bool {
+        let n = self.particles.len();
+        let p = self.particles.position_all();
+        let reach = 2.0 * self.settings.spacing;
+        self.gfd.neighbours(i).iter().any(|&j| {
+            let j = j as usize;
+            j >= n && self.particles.ghost_owner(j - n) == i && (p[j] - p[i]).norm() < reach
+        })
     }
 
     /// The size of `i`'s own-phase cluster (after [`Self::find_clusters`]).

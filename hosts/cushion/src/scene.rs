@@ -741,6 +741,10 @@ pub struct Numerics {
     /// held for it this long, in s (default 0, at once; see `StepSettings::bubble_after`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub bubble_after: Option<f64>,
+    /// A gas particle within one spacing of a wall is never a bubble (default false; see
+    /// `StepSettings::bubble_off_walls`). Needs `bubble_below` or `bubble_cluster_below`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub bubble_off_walls: Option<bool>,
     /// Droplets are carried by the gas around them but do not displace it (default false; see
     /// `StepSettings::droplet_one_way`). Needs `droplet_below` or `droplet_cluster_below`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -1591,6 +1595,17 @@ impl Scene {
                 );
             }
         }
+        if n.bubble_off_walls == Some(true)
+            && n.bubble_below.unwrap_or(0) == 0
+            && n.bubble_cluster_below.unwrap_or(0) == 0
+        {
+            e.add(
+                "numerics.bubble_off_walls",
+                true,
+                "needs numerics.bubble_below or numerics.bubble_cluster_below > 0 (which \
+                 particles are bubbles)",
+            );
+        }
         if n.droplet_one_way == Some(true)
             && n.droplet_below.unwrap_or(0) == 0
             && n.droplet_cluster_below.unwrap_or(0) == 0
@@ -2126,6 +2141,26 @@ mod tests {
                     .expect("t");
                 assert_eq!(k.bubble_after, t);
             }
+        }
+    }
+
+    #[test]
+    fn bubble_off_walls_needs_a_bubble_rule() {
+        let text = crate::builtin::get("two-layer-box").expect("built-in").text;
+        for (rule, bad) in [
+            (None, true),
+            (Some("numerics.bubble_below=3"), false),
+            (Some("numerics.bubble_cluster_below=6"), false),
+        ] {
+            let mut sets = vec!["numerics.bubble_off_walls=true".to_string()];
+            sets.extend(rule.map(String::from));
+            let s = Scene::parse_with(text, &sets).expect("parses");
+            let errors = s.validate();
+            let named = errors
+                .iter()
+                .find(|e| e.field == "numerics.bubble_off_walls");
+            assert_eq!(named.is_some(), bad, "{sets:?}: {errors:?}");
+            assert!(crate::build::settings::<2>(&s).bubble_off_walls);
         }
     }
 

@@ -986,3 +986,27 @@ fn a_bubble_waits_for_bubble_after() {
     assert!(waited > 0 && (waited as f64) < steps, "{waited} of {steps}");
     assert!((mean - expected).abs() < 1e-9, "{mean} against {expected}");
 }
+
+/// `numerics.bubble_off_walls`: the air particle on the floor of
+/// docs/reproducers/bubble-on-floor.toml is a bubble every step by `bubble_below` alone and
+/// never with the wall rule on; the air particle in the middle of bubble-in-water.toml, four
+/// spacings from any wall, is a bubble every step either way.
+#[test]
+fn a_gas_particle_on_a_wall_is_not_a_bubble() {
+    let floor = reproducer("bubble-on-floor.toml");
+    let middle = reproducer("bubble-in-water.toml");
+    for (scene, off_walls, expected) in [
+        (&floor, false, 1.0),
+        (&floor, true, 0.0),
+        (&middle, true, 1.0),
+    ] {
+        let name = scene.file_stem().expect("name").to_string_lossy();
+        let tag = format!("interface_off_walls_{name}_{off_walls}");
+        let walls = format!("numerics.bubble_off_walls={off_walls}");
+        let sets = ["numerics.bubble_below=3", &walls, "end_time=0.02"];
+        let (_, _, summary) = run_completed(scene.to_str().expect("path"), &tag, &sets);
+        let mean = summary["bubbles"]["mean_per_step"].as_f64().expect("mean");
+        println!("{name}, off walls {off_walls}: {mean} bubbles a step");
+        assert_eq!(mean, expected, "{name}, off walls {off_walls}");
+    }
+}
