@@ -516,6 +516,12 @@ pub struct StepSettings<const D: usize> {
     /// state. Only with [`StepSettings::bubble_below`] or
     /// [`StepSettings::bubble_cluster_below`]; off by default.
     pub bubble_off_walls: bool,
+    /// A bubble's pressure row keeps the liquid's divergence source `−∇·v*/Δt` (over every
+    /// neighbour) with its Laplacian, instead of the Laplacian alone: the liquid around a
+    /// bubble is held to the volume it has, as around a liquid particle, where with the
+    /// Laplacian alone nothing constrains the divergence at the bubble and the liquid may
+    /// open round it. Off by default; only with a bubble rule.
+    pub bubble_divergence: bool,
     /// The gas fills what the liquid leaves of a closed, rigid container, so its total volume
     /// is fixed: after each solve every pressure (gas and liquid) is shifted by one constant so
     /// that the gas particles' volumes by the equation of state, `Σ ρ₀/ρ(p)` over the gas,
@@ -586,6 +592,7 @@ impl<const D: usize> StepSettings<D> {
             bubble_cluster_below: 0,
             bubble_after: 0.0,
             bubble_off_walls: false,
+            bubble_divergence: false,
             closed_gas_volume: false,
             m_matrix_guard: false,
         }

@@ -1337,9 +1337,16 @@ impl<'a, const D: usize, S: LinearSolver> Simulation<'a, D, S> {
             } else {
                 0.0
             };
-            // A bubble keeps the Laplacian only: the liquid around it gives its pressure.
+            // A bubble keeps the Laplacian only: the liquid around it gives its pressure; with
+            // `bubble_divergence` the liquid's divergence source too (every neighbour's
+            // velocity), so that the liquid does not open round it.
             let gas = if self.is_bubble(i) {
-                Some((0.0, 0.0))
+                if self.settings.bubble_divergence {
+                    let v = self.particles.velocity_all();
+                    Some((-self.divergence(i, false, |j| v[j]) / dt, 0.0))
+                } else {
+                    Some((0.0, 0.0))
+                }
             } else {
                 self.gas_row(i, rho_star, div, div_old, dt)
             };

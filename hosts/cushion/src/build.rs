@@ -157,6 +157,9 @@ pub fn settings<const D: usize>(scene: &Scene) -> StepSettings<D> {
     if let Some(w) = n.bubble_off_walls {
         s.bubble_off_walls = w;
     }
+    if let Some(w) = n.bubble_divergence {
+        s.bubble_divergence = w;
+    }
     if let Some(w) = n.droplet_one_way {
         s.droplet_one_way = w;
     }

@@ -745,6 +745,10 @@ pub struct Numerics {
     /// `StepSettings::bubble_off_walls`). Needs `bubble_below` or `bubble_cluster_below`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub bubble_off_walls: Option<bool>,
+    /// A bubble's pressure row keeps the liquid's divergence source (default false; see
+    /// `StepSettings::bubble_divergence`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub bubble_divergence: Option<bool>,
     /// Droplets are carried by the gas around them but do not displace it (default false; see
     /// `StepSettings::droplet_one_way`). Needs `droplet_below` or `droplet_cluster_below`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -1595,16 +1599,20 @@ impl Scene {
                 );
             }
         }
-        if n.bubble_off_walls == Some(true)
-            && n.bubble_below.unwrap_or(0) == 0
-            && n.bubble_cluster_below.unwrap_or(0) == 0
-        {
-            e.add(
-                "numerics.bubble_off_walls",
-                true,
-                "needs numerics.bubble_below or numerics.bubble_cluster_below > 0 (which \
-                 particles are bubbles)",
-            );
+        let no_bubbles =
+            n.bubble_below.unwrap_or(0) == 0 && n.bubble_cluster_below.unwrap_or(0) == 0;
+        for (field, on) in [
+            ("numerics.bubble_off_walls", n.bubble_off_walls),
+            ("numerics.bubble_divergence", n.bubble_divergence),
+        ] {
+            if on == Some(true) && no_bubbles {
+                e.add(
+                    field,
+                    true,
+                    "needs numerics.bubble_below or numerics.bubble_cluster_below > 0 (which \
+                     particles are bubbles)",
+                );
+            }
         }
         if n.droplet_one_way == Some(true)
             && n.droplet_below.unwrap_or(0) == 0
@@ -2145,22 +2153,28 @@ mod tests {
     }
 
     #[test]
-    fn bubble_off_walls_needs_a_bubble_rule() {
+    fn bubble_switches_need_a_bubble_rule() {
         let text = crate::builtin::get("two-layer-box").expect("built-in").text;
-        for (rule, bad) in [
-            (None, true),
-            (Some("numerics.bubble_below=3"), false),
-            (Some("numerics.bubble_cluster_below=6"), false),
-        ] {
-            let mut sets = vec!["numerics.bubble_off_walls=true".to_string()];
-            sets.extend(rule.map(String::from));
-            let s = Scene::parse_with(text, &sets).expect("parses");
-            let errors = s.validate();
-            let named = errors
-                .iter()
-                .find(|e| e.field == "numerics.bubble_off_walls");
-            assert_eq!(named.is_some(), bad, "{sets:?}: {errors:?}");
-            assert!(crate::build::settings::<2>(&s).bubble_off_walls);
+        for field in ["numerics.bubble_off_walls", "numerics.bubble_divergence"] {
+            for (rule, bad) in [
+                (None, true),
+                (Some("numerics.bubble_below=3"), false),
+                (Some("numerics.bubble_cluster_below=6"), false),
+            ] {
+                let mut sets = vec![format!("{field}=true")];
+                sets.extend(rule.map(String::from));
+                let s = Scene::parse_with(text, &sets).expect("parses");
+                let errors = s.validate();
+                let named = errors.iter().find(|e| e.field == field);
+                assert_eq!(named.is_some(), bad, "{sets:?}: {errors:?}");
+                let k = crate::build::settings::<2>(&s);
+                let on = if field.ends_with("walls") {
+                    k.bubble_off_walls
+                } else {
+                    k.bubble_divergence
+                };
+                assert!(on, "{field}");
+            }
         }
     }
 

@@ -1010,3 +1010,42 @@ fn a_gas_particle_on_a_wall_is_not_a_bubble() {
         assert_eq!(mean, expected, "{name}, off walls {off_walls}");
     }
 }
+
+/// `numerics.bubble_divergence`: in docs/reproducers/bubbly-mixture.toml (32 air particles
+/// dispersed in still water, `bubble_cluster_below = 6`, 0.5 s) a bubble's row with the
+/// Laplacian alone lets the projection add energy to the water (the water opens round the
+/// bubbles and the level rises); with the liquid's divergence source in the bubbles' rows the
+/// projection only removes energy, as an exact one does, and the water's energy grows less.
+#[test]
+fn a_bubbles_divergence_row_keeps_the_projection_from_adding_energy() {
+    let scene = reproducer("bubbly-mixture.toml");
+    let scene = scene.to_str().expect("path");
+    let mut results = Vec::new();
+    for on in [false, true] {
+        let flag = format!("numerics.bubble_divergence={on}");
+        let sets = [
+            "numerics.bubble_cluster_below=6",
+            &flag,
+            "output.frame_every=1",
+        ];
+        let (out, _, summary) = run_completed(scene, &format!("interface_bubbly_{on}"), &sets);
+        let projection = summary["energy_budget"]["projection_liquid_j"]
+            .as_f64()
+            .expect("projection");
+        let probes = std::fs::read_to_string(out.join("probes.csv")).expect("probes");
+        let energy: Vec<f64> = probes
+            .lines()
+            .skip(1)
+            .filter_map(|l| l.split(',').nth(2)?.parse().ok())
+            .collect();
+        let gain = energy.last().expect("rows") - energy.first().expect("rows");
+        println!(
+            "bubble_divergence {on}: the projection {projection:+.3} J/m, the water's energy {gain:+.3} J/m over 0.5 s"
+        );
+        results.push((projection, gain));
+    }
+    let ((off_projection, off_gain), (on_projection, on_gain)) = (results[0], results[1]);
+    assert!(off_projection > 0.0, "{off_projection}");
+    assert!(on_projection < 0.0, "{on_projection}");
+    assert!(on_gain < off_gain, "{on_gain} against {off_gain}");
+}
