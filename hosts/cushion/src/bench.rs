@@ -239,14 +239,26 @@ pub fn run(args: &Args) -> Result<(), Failure> {
         stage_names.join(" | ")
     );
     let _ = writeln!(md, "|{}", "---|".repeat(7 + stage_names.len()));
-    let mut csv = format!(
-        "scene,variant,particles,steps,ms_per_step_median,ms_per_step_min,ms_per_step_max,{}\n",
+    // The variants' names have commas in them: the csv writer quotes them.
+    let mut csv = csv::Writer::from_writer(Vec::new());
+    let mut header: Vec<String> = [
+        "scene",
+        "variant",
+        "particles",
+        "steps",
+        "ms_per_step_median",
+        "ms_per_step_min",
+        "ms_per_step_max",
+    ]
+    .map(String::from)
+    .to_vec();
+    header.extend(
         stage_names
             .iter()
-            .map(|s| format!("{}_ms", s.replace([' ', '+'], "_")))
-            .collect::<Vec<_>>()
-            .join(",")
+            .map(|s| format!("{}_ms", s.replace([' ', '+'], "_"))),
     );
+    let csv_failure = |e: csv::Error| Failure::run(format!("effects.csv: {e}"));
+    csv.write_record(&header).map_err(csv_failure)?;
     for r in &rows {
         let median = r.ms[r.ms.len() / 2];
         let (lo, hi) = (r.ms[0], r.ms[r.ms.len() - 1]);
@@ -267,25 +279,23 @@ pub fn run(args: &Args) -> Result<(), Failure> {
                 .collect::<Vec<_>>()
                 .join(" | ")
         );
-        let _ = writeln!(
-            csv,
-            "{},{},{},{},{:.4},{:.4},{:.4},{}",
-            r.scene,
-            r.variant.replace(',', ";"),
-            r.particles,
-            r.steps,
-            median,
-            lo,
-            hi,
-            r.stages
-                .iter()
-                .map(|s| format!("{:.4}", s.1))
-                .collect::<Vec<_>>()
-                .join(",")
-        );
+        let mut record = vec![
+            r.scene.to_string(),
+            r.variant.to_string(),
+            r.particles.to_string(),
+            r.steps.to_string(),
+            format!("{median:.4}"),
+            format!("{lo:.4}"),
+            format!("{hi:.4}"),
+        ];
+        record.extend(r.stages.iter().map(|s| format!("{:.4}", s.1)));
+        csv.write_record(&record).map_err(csv_failure)?;
     }
     print!("{md}");
-    output::write_atomic(&out.join("effects.csv"), csv.as_bytes())?;
+    let csv = csv
+        .into_inner()
+        .map_err(|e| Failure::run(format!("effects.csv: {e}")))?;
+    output::write_atomic(&out.join("effects.csv"), &csv)?;
     output::write_atomic(&out.join("effects.md"), md.as_bytes())?;
     println!("written: {} (effects.csv, effects.md)", out.display());
     Ok(())

@@ -585,20 +585,23 @@ fn the_effects_bench_shows_an_effect_that_is_off_at_zero() {
     ]);
     assert_eq!(o.status.code(), Some(0), "{}", text(&o));
     let csv = std::fs::read_to_string(dir.join("effects.csv")).expect("effects.csv");
-    let header: Vec<&str> = csv.lines().next().expect("header").split(',').collect();
-    let column = |name: &str| header.iter().position(|h| *h == name).expect(name);
+    let mut reader = ::csv::Reader::from_reader(csv.as_bytes());
+    let header = reader.headers().expect("header").clone();
+    let column = |name: &str| header.iter().position(|h| h == name).expect(name);
     let (fs, pred) = (column("free_surface_ms"), column("predictor_ms"));
-    let rows: Vec<Vec<&str>> = csv
-        .lines()
-        .skip(1)
-        .map(|l| l.split(',').collect())
-        .collect();
+    let rows: Vec<::csv::StringRecord> = reader.records().map(|r| r.expect("row")).collect();
+    // Every row has every column: a variant's name with commas in it is quoted, not split.
+    assert!(rows.iter().all(|r| r.len() == header.len()), "{csv}");
+    assert!(
+        rows.iter().any(|r| r[1].contains(',')),
+        "a variant with a comma in its name: {csv}"
+    );
     let row = |variant: &str| {
         rows.iter()
             .find(|r| r[1].starts_with(variant))
             .unwrap_or_else(|| panic!("{variant} in {csv}"))
     };
-    let ms = |r: &Vec<&str>, k: usize| r[k].parse::<f64>().expect("ms");
+    let ms = |r: &::csv::StringRecord, k: usize| r[k].parse::<f64>().expect("ms");
     // The closed two-layer box has no free surface: its detection stage is not run, what is
     // left is the stage clock's own reading (well under a microsecond); on, it is tens of µs.
     let off = ms(row("as the scene (2P"), fs);
