@@ -507,17 +507,20 @@ pub struct StepSettings<const D: usize> {
     /// (s) without a break: air entrained into the liquid, which stays dispersed, against air
     /// caught for a moment (the cushion squeezed out ahead of a wave front, cut off from the
     /// rest of the gas for a few steps), which keeps its equation of state. The time since
-    /// the rule began to hold is kept per particle and carried by checkpoints. 0 (the
-    /// default): at once.
+    /// the rule began to hold is kept per particle (and carried by checkpoints); a break in
+    /// it starts the wait again, and so does editing the particles
+    /// ([`crate::step::Simulation::particles_mut`]). 0 (the default): at once.
     pub bubble_after: f64,
     /// A gas particle within one spacing of a wall (its own mirror image closer than 2 L0)
     /// is never a bubble: air on a wall (the film a front runs over, the air caught in a
     /// corner) is held by the wall, not dispersed in the liquid, and keeps its equation of
-    /// state. Only with [`StepSettings::bubble_below`] or
+    /// state. It reads the walls' mirror images, so needs mirror walls and a support of at
+    /// least 2 L0. Only with [`StepSettings::bubble_below`] or
     /// [`StepSettings::bubble_cluster_below`]; off by default.
     pub bubble_off_walls: bool,
     /// A bubble's pressure row keeps the liquid's divergence source `−∇·v*/Δt` (over every
-    /// neighbour) with its Laplacian, instead of the Laplacian alone: the liquid around a
+    /// neighbour its stencil keeps, whatever [`StepSettings::phase_divergence`] says) with its
+    /// Laplacian, instead of the Laplacian alone: the liquid around a
     /// bubble is held to the volume it has, as around a liquid particle, where with the
     /// Laplacian alone nothing constrains the divergence at the bubble and the liquid may
     /// open round it. Off by default; only with a bubble rule.

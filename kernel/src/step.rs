@@ -492,6 +492,10 @@ pub struct Simulation<'a, const D: usize, S> {
     speed_limited: usize,
     droplets: usize,
     bubbles: usize,
+    /// Set while stencils are rebuilt outside a step's own search (particles retired at its
+    /// end, a restored state): the droplet and bubble marks and the bubble waits stay as the
+    /// step left them, not re-read at other positions or another time.
+    keep_marks: bool,
     /// See [`StepReport::cavity_rows`] and [`StepReport::cavity_gap`].
     cavity_rows: usize,
     cavity_gap: f64,
@@ -584,6 +588,7 @@ impl<'a, const D: usize, S: LinearSolver> Simulation<'a, D, S> {
             cavity_rows: 0,
             cavity_gap: 0.0,
             bubbles: 0,
+            keep_marks: false,
             projection_work: 0.0,
             energy_changes: [0.0; 4],
             mps_laplacian: 0.0,
@@ -621,6 +626,7 @@ impl<'a, const D: usize, S: LinearSolver> Simulation<'a, D, S> {
 
     /// The particles, to edit between steps. The next step initialises again: ghosts,
     /// stencils, and masses by Eq. 7 from the particles as they then are.
+    /// Every bubble's wait ([`StepSettings::bubble_after`]) starts again.
     pub fn particles_mut(&mut self) -> &mut Particles<'a, D> {
         self.initialised = false;
         &mut self.particles
@@ -697,6 +703,15 @@ impl<'a, const D: usize, S: LinearSolver> Simulation<'a, D, S> {
             ("state.flags", state.flags.len()),
             ("state.old_gradient", state.old_gradient.len()),
             ("state.predicted", state.predicted.len()),
+            // Empty: no wait carried (StepState::bubble_since).
+            (
+                "state.bubble_since",
+                if state.bubble_since.is_empty() {
+                    n
+                } else {
+                    state.bubble_since.len()
+                },
+            ),
         ] {
             if len != n {
                 return Err(KernelError::BufferLength {
@@ -722,8 +737,14 @@ impl<'a, const D: usize, S: LinearSolver> Simulation<'a, D, S> {
         self.particles.flags_mut().copy_from_slice(state.flags);
         self.work.old_gradient[..n].copy_from_slice(state.old_gradient);
         self.work.predicted[..n].copy_from_slice(state.predicted);
+        if state.bubble_since.is_empty() {
+            self.work.bubble_since[..n].fill(f64::INFINITY);
+        } else {
+            self.work.bubble_since[..n].copy_from_slice(state.bubble_since);
+        }
         if state.initialised {
-            // The last step's stencils: its ghosts at its predicted positions.
+            // The last step's stencils: its ghosts at its predicted positions, with the
+            // state's droplet and bubble marks (the last step's).
             self.particles.clear_ghosts();
             self.particles
                 .position_mut()
@@ -731,7 +752,10 @@ impl<'a, const D: usize, S: LinearSolver> Simulation<'a, D, S> {
             for g in ghosts {
                 self.particles.push_ghost(*g)?;
             }
-            self.stencils()?;
+            self.keep_marks = true;
+            let stencils = self.stencils();
+            self.keep_marks = false;
+            stencils?;
             self.particles
                 .position_mut()
                 .copy_from_slice(state.position);
@@ -744,20 +768,6 @@ impl<'a, const D: usize, S: LinearSolver> Simulation<'a, D, S> {
                 });
             }
             self.work.density[..total].copy_from_slice(state.density);
-        }
-        // After the stencils, whose droplet and bubble marks read the time: the state's marks
-        // and bubble times are the last step's.
-        self.particles.flags_mut().copy_from_slice(state.flags);
-        match state.bubble_since.len() {
-            0 => self.work.bubble_since[..n].fill(f64::INFINITY),
-            len if len == n => self.work.bubble_since[..n].copy_from_slice(state.bubble_since),
-            len => {
-                return Err(KernelError::BufferLength {
-                    buffer: "state.bubble_since",
-                    len,
-                    needed: n,
-                });
-            }
         }
         self.time = state.time;
         self.steps = state.steps;
@@ -946,7 +956,6 @@ impl<'a, const D: usize, S: LinearSolver> Simulation<'a, D, S> {
     /// [`StepSettings::cross_phase_radius`]: all same-phase neighbours within re, and neighbours
     /// of another phase only within that radius (method notes §2, "adaptive particle
     /// selection").
-    /// Neighbour search and GFD fits at the current positions.
     fn stencils(&mut self) -> Result<GfdReport, KernelError> {
         let n = self.particles.len();
         self.gfd
@@ -1184,7 +1193,12 @@ impl<'a, const D: usize, S: LinearSolver> Simulation<'a, D, S> {
             let ctx = self.begin_context(0.0);
             let gravity = self.gravity(boundary, &ctx);
             self.make_ghosts(boundary, ctx.time, gravity)?;
-            self.stencils()?;
+            // The marks stay the step's: read again here, at the step's end time, they would
+            // break a bubble's wait that the next step's search finds unbroken.
+            self.keep_marks = true;
+            let stencils = self.stencils();
+            self.keep_marks = false;
+            stencils?;
             let n = self.particles.len();
             self.work.predicted[..n].copy_from_slice(self.particles.position());
         }
@@ -2321,10 +2335,18 @@ impl<'a, const D: usize, S: LinearSolver> Simulation<'a, D, S> {
     /// particles with fewer neighbours of their own phase than that (their own images not
     /// counted; every neighbour within the support, whatever the stencils keep).
     fn mark_droplets(&mut self) {
+        let n = self.particles.len();
+        if self.keep_marks {
+            let flags = &self.particles.flags()[..n];
+            self.bubbles = flags
+                .iter()
+                .filter(|f| f.contains(ParticleFlags::BUBBLE))
+                .count();
+            return;
+        }
         let few = self.settings.droplet_below;
         let few_gas = self.settings.bubble_below;
         self.bubbles = 0;
-        let n = self.particles.len();
         // A one-way droplet that another phase has come closer to than the collision distance
         // stays one until that particle has gone: rejoining the liquid would put the pair into
         // each other's stencils at a fraction of L0.
@@ -2358,7 +2380,10 @@ impl<'a, const D: usize, S: LinearSolver> Simulation<'a, D, S> {
             } else if *since > self.time {
                 *since = self.time;
             }
-            let bubble = rule && self.time - *since >= self.settings.bubble_after;
+            // Held for bubble_after, up to the rounding of the time as a sum of steps (below
+            // 1e-9 of it for a million steps).
+            let held = self.time - *since;
+            let bubble = rule && held >= self.settings.bubble_after - 1e-9 * self.time.abs();
             self.bubbles += usize::from(bubble);
             let flags = &mut self.particles.fields_mut().flags[i];
             flags.set(ParticleFlags::DROPLET, droplet);

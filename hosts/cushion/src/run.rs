@@ -422,11 +422,13 @@ fn restore<const D: usize, S: LinearSolver>(
     let mut bubble_since = vec![f64::INFINITY; c.mass.len()];
     for &(i, t) in &c.bubble_since {
         match bubble_since.get_mut(i as usize) {
-            Some(since) if t.is_finite() => *since = t,
+            // A wait began at or after the start, and not after the checkpoint's time.
+            Some(since) if (0.0..=c.time).contains(&t) => *since = t,
             _ => {
                 return Err(Failure::input(format!(
                     "the checkpoint's bubble_since names particle {i} at {t} s: not a particle \
-                     of the checkpoint, or not a finite time"
+                     of the checkpoint, or not a time from 0 to the checkpoint's {} s",
+                    c.time
                 )));
             }
         }

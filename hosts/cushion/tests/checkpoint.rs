@@ -230,6 +230,21 @@ fn resume_carries_the_bubble_wait() {
     let waiting = c["bubble_since"].as_array().expect("bubble_since");
     assert_eq!(waiting.len(), 1, "the air particle waits: {waiting:?}");
     assert_eq!(waiting[0][1].as_f64(), Some(0.0), "since the start");
+    // A wait said to begin after the checkpoint's time is refused as bad input, by name.
+    let bad = scratch("ck_bubble_bad");
+    std::fs::create_dir_all(&bad).expect("dir");
+    let mut later = c.clone();
+    later["bubble_since"][0][1] = serde_json::json!(1.0);
+    let bad = bad.join("checkpoint.json");
+    std::fs::write(&bad, later.to_string()).expect("write");
+    let o = Command::new(env!("CARGO_BIN_EXE_cushion"))
+        .args(["resume", &p(&bad)])
+        .output()
+        .expect("cushion runs");
+    let err = String::from_utf8_lossy(&o.stderr);
+    println!("a wait from 1.0 s: {err}");
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("bubble_since") && err.contains("1 s"), "{err}");
     cushion(&["resume", &p(&checkpoint), "--set", "end_time=0.1"]);
     let (a, b) = (rows(&whole), rows(&part));
     assert_eq!(a.len(), b.len());

@@ -976,7 +976,8 @@ fn a_bubble_waits_for_bubble_after() {
     let mut start = 0.0;
     let mut waited = 0;
     for &t in &ends {
-        waited += usize::from(start < 0.02 - 1e-12);
+        // The kernel's rule: held for 0.02 s up to 1e-9 of the time in rounding.
+        waited += usize::from(start < 0.02 - 1e-9 * start);
         start = t;
     }
     let expected = (steps - waited as f64) / steps;
@@ -989,8 +990,8 @@ fn a_bubble_waits_for_bubble_after() {
 
 /// `numerics.bubble_off_walls`: the air particle on the floor of
 /// docs/reproducers/bubble-on-floor.toml is a bubble every step by `bubble_below` alone and
-/// never with the wall rule on; the air particle in the middle of bubble-in-water.toml, four
-/// spacings from any wall, is a bubble every step either way.
+/// never with the wall rule on; the air particle in the middle of bubble-in-water.toml, 5.5
+/// spacings from the floor, is a bubble every step either way.
 #[test]
 fn a_gas_particle_on_a_wall_is_not_a_bubble() {
     let floor = reproducer("bubble-on-floor.toml");
