@@ -1050,3 +1050,39 @@ fn a_bubbles_divergence_row_keeps_the_projection_from_adding_energy() {
     assert!(on_projection < 0.0, "{on_projection}");
     assert!(on_gain < off_gain, "{on_gain} against {off_gain}");
 }
+
+/// Particle shifting holds disordered water to its volume: in docs/reproducers/sheared-water.toml
+/// (water alone, its bottom rows sheared at ±0.1 m/s, 0.5 s) the level rises and the projection
+/// adds energy; with `shifting_coefficient` 6 in place of 2 the level rises less and the
+/// projection adds less (measured: 0.81 against 0.45 cm, +2.26 against +0.42 J/m).
+#[test]
+fn shifting_holds_sheared_water_to_its_volume() {
+    let scene = reproducer("sheared-water.toml");
+    let scene = scene.to_str().expect("path");
+    let mut results = Vec::new();
+    for a in [2, 6] {
+        let coefficient = format!("numerics.shifting_coefficient={a}");
+        let tag = format!("interface_sheared_{a}");
+        let (out, _, summary) = run_completed(scene, &tag, &[&coefficient]);
+        let projection = summary["energy_budget"]["projection_liquid_j"]
+            .as_f64()
+            .expect("projection");
+        // The level: the mean height of the top 5 % of the particles.
+        let level = |last: bool| {
+            let position = &frame(&out, last, &["position"])[0];
+            let mut y: Vec<f64> = position.chunks(3).map(|p| p[1]).collect();
+            y.sort_by(f64::total_cmp);
+            let top = &y[y.len() - y.len() / 20..];
+            top.iter().sum::<f64>() / top.len() as f64
+        };
+        let rise = level(true) - level(false);
+        println!("A = {a}: the level rises {rise:.4} m, the projection {projection:+.3} J/m");
+        results.push((rise, projection));
+    }
+    let ((rise2, projection2), (rise6, projection6)) = (results[0], results[1]);
+    assert!(rise2 > 0.0 && rise6 < rise2, "{rise6} against {rise2}");
+    assert!(
+        projection6 < projection2,
+        "{projection6} against {projection2}"
+    );
+}
