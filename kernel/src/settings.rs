@@ -196,6 +196,11 @@ pub struct Shifting {
     /// of gas; a liquid particle counts its own phase and keeps its shift along the interface,
     /// so the liquid's volume is not moved into the gas. No effect with `across_phases` set.
     pub gas_across_phases: bool,
+    /// The coefficient A of the gas particles' shift (with `gas`), where it differs from the
+    /// liquid's `coefficient`; `None` (default): the same. A larger A holds disordered water
+    /// to its volume, but a gas's shift moves its density (see `gas`), so the two may be set
+    /// apart.
+    pub gas_coefficient: Option<f64>,
 }
 
 impl Default for Shifting {
@@ -207,6 +212,7 @@ impl Default for Shifting {
             gas: false,
             across_phases: false,
             gas_across_phases: false,
+            gas_coefficient: None,
         }
     }
 }
@@ -755,6 +761,11 @@ impl<const D: usize> StepSettings<D> {
                 self.shifting.coefficient,
                 "a value in [0, 10]",
             );
+        }
+        if let Some(a) = self.shifting.gas_coefficient
+            && !(0.0..=10.0).contains(&a)
+        {
+            return bad("shifting.gas_coefficient", a, "a value in [0, 10]");
         }
         if !(self.shifting.clustering >= 0.0 && self.shifting.clustering <= 1.0) {
             return bad(

@@ -2230,7 +2230,11 @@ impl<'a, const D: usize, S: LinearSolver> Simulation<'a, D, S> {
                 && !self.is_bubble(i)
             {
                 let grad = self.work.shift[i];
-                let mut shift = -grad * (sh.coefficient * h * vi.norm() * dt);
+                let a = match sh.gas_coefficient {
+                    Some(a) if self.is_gas(i) => a,
+                    _ => sh.coefficient,
+                };
+                let mut shift = -grad * (a * h * vi.norm() * dt);
                 if bounding(i) {
                     // Normal: the summed ∇C of the bounding particles around (it points into
                     // the fluid; only its line matters).

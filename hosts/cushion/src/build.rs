@@ -133,6 +133,7 @@ pub fn settings<const D: usize>(scene: &Scene) -> StepSettings<D> {
     if let Some(a) = n.shifting_coefficient {
         s.shifting.coefficient = a;
     }
+    s.shifting.gas_coefficient = n.gas_shifting_coefficient;
     if let Some(g) = n.m_matrix_guard {
         s.m_matrix_guard = g;
     }

@@ -703,6 +703,10 @@ pub struct Numerics {
     /// Lind et al. use 1–6; at most 10; see `Shifting::coefficient`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub shifting_coefficient: Option<f64>,
+    /// The gas particles' own coefficient A (with `shift_gas`; default: `shifting_coefficient`;
+    /// at most 10; see `Shifting::gas_coefficient`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub gas_shifting_coefficient: Option<f64>,
     /// Replace a PPE row whose GFD Laplacian has a negative weight by the MPS Laplacian, whose
     /// weights are all positive (default false; see `StepSettings::m_matrix_guard`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -1669,6 +1673,11 @@ impl Scene {
             && !(a.is_finite() && (0.0..=10.0).contains(&a))
         {
             e.add("numerics.shifting_coefficient", a, "must be in [0, 10]");
+        }
+        if let Some(a) = n.gas_shifting_coefficient
+            && !(a.is_finite() && (0.0..=10.0).contains(&a))
+        {
+            e.add("numerics.gas_shifting_coefficient", a, "must be in [0, 10]");
         }
         for (name, radius) in [
             ("numerics.cross_phase_radius", n.cross_phase_radius),

@@ -219,6 +219,56 @@ fn gas_across_phase_shifting_moves_only_the_gas() {
     );
 }
 
+/// `numerics.gas_shifting_coefficient` sets the gas particles' shift apart from the water's:
+/// one step of the collapsing step with shifting (the gas shifted too) and A = 6, with the
+/// gas's A at 2, leaves every air particle where A = 2 for all puts it, bit for bit, and every
+/// water particle where A = 6 for all does; the water moves differently from A = 2.
+#[test]
+fn the_gas_shifting_coefficient_sets_only_the_gas_apart() {
+    let sets = [
+        r#"effects=["gravity","viscosity","second-phase","compressibility","shifting"]"#,
+        "numerics.shift_gas=true",
+    ];
+    let run = |tag: &str, extra: &[&str]| {
+        let mut all = sets.to_vec();
+        all.extend(extra);
+        one_step(tag, &all, None, &["position", "phase"])
+    };
+    let two = run("interface_gas_a_2", &["numerics.shifting_coefficient=2"]);
+    let six = run("interface_gas_a_6", &["numerics.shifting_coefficient=6"]);
+    let apart = run(
+        "interface_gas_a_6_2",
+        &[
+            "numerics.shifting_coefficient=6",
+            "numerics.gas_shifting_coefficient=2",
+        ],
+    );
+    let phase = &two[1];
+    let components = two[0].len() / phase.len();
+    let moved = |a: &[f64], b: &[f64], wanted: f64| {
+        (0..phase.len())
+            .filter(|&k| phase[k] == wanted)
+            .filter(|&k| {
+                let range = k * components..(k + 1) * components;
+                a[range.clone()] != b[range]
+            })
+            .count()
+    };
+    let (air_vs_two, water_vs_six) = (
+        moved(&apart[0], &two[0], 1.0),
+        moved(&apart[0], &six[0], 0.0),
+    );
+    let water_vs_two = moved(&apart[0], &two[0], 0.0);
+    let air_six_vs_two = moved(&six[0], &two[0], 1.0);
+    println!(
+        "A = 6, the gas's 2: {air_vs_two} air particles off A = 2's, {water_vs_six} water off A = 6's, {water_vs_two} water off A = 2's; A = 6 for all: {air_six_vs_two} air off A = 2's"
+    );
+    assert_eq!(air_vs_two, 0, "the air is shifted with A = 2");
+    assert_eq!(water_vs_six, 0, "the water is shifted with A = 6");
+    assert!(water_vs_two > 0, "A = 6 moves the water otherwise");
+    assert!(air_six_vs_two > 0, "A = 6 for all moves the air otherwise");
+}
+
 /// `numerics.gas_cross_phase_radius` widens the gas rows' stencils only: one step of the
 /// collapsing step (on the lattice) with it at 3.1 and `cross_phase_radius` at its 1.5 leaves
 /// air rows fitted on water neighbours beyond 1.5 L0 and no water row on an air neighbour
