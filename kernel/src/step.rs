@@ -752,10 +752,7 @@ impl<'a, const D: usize, S: LinearSolver> Simulation<'a, D, S> {
             for g in ghosts {
                 self.particles.push_ghost(*g)?;
             }
-            self.keep_marks = true;
-            let stencils = self.stencils();
-            self.keep_marks = false;
-            stencils?;
+            self.stencils_keeping_marks()?;
             self.particles
                 .position_mut()
                 .copy_from_slice(state.position);
@@ -961,6 +958,15 @@ impl<'a, const D: usize, S: LinearSolver> Simulation<'a, D, S> {
         self.gfd
             .search_neighbours(self.particles.position_all(), n)?;
         self.fits()
+    }
+
+    /// [`Self::stencils`] outside a step's own search (particles retired at its end, a
+    /// restored state): the droplet and bubble marks and the bubble waits stay the step's.
+    fn stencils_keeping_marks(&mut self) -> Result<GfdReport, KernelError> {
+        self.keep_marks = true;
+        let stencils = self.stencils();
+        self.keep_marks = false;
+        stencils
     }
 
     /// The GFD fits on the neighbour lists just searched.
@@ -1195,10 +1201,7 @@ impl<'a, const D: usize, S: LinearSolver> Simulation<'a, D, S> {
             self.make_ghosts(boundary, ctx.time, gravity)?;
             // The marks stay the step's: read again here, at the step's end time, they would
             // break a bubble's wait that the next step's search finds unbroken.
-            self.keep_marks = true;
-            let stencils = self.stencils();
-            self.keep_marks = false;
-            stencils?;
+            self.stencils_keeping_marks()?;
             let n = self.particles.len();
             self.work.predicted[..n].copy_from_slice(self.particles.position());
         }

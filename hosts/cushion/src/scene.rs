@@ -1588,13 +1588,12 @@ impl Scene {
                 e.add(field, k, "must be in 0..=1000 particles");
             }
         }
+        let no_bubbles =
+            n.bubble_below.unwrap_or(0) == 0 && n.bubble_cluster_below.unwrap_or(0) == 0;
         if let Some(t) = n.bubble_after {
             if !(t.is_finite() && t >= 0.0) {
                 e.add("numerics.bubble_after", t, "must be a finite time >= 0 s");
-            } else if t > 0.0
-                && n.bubble_below.unwrap_or(0) == 0
-                && n.bubble_cluster_below.unwrap_or(0) == 0
-            {
+            } else if t > 0.0 && no_bubbles {
                 e.add(
                     "numerics.bubble_after",
                     t,
@@ -1603,8 +1602,6 @@ impl Scene {
                 );
             }
         }
-        let no_bubbles =
-            n.bubble_below.unwrap_or(0) == 0 && n.bubble_cluster_below.unwrap_or(0) == 0;
         for (field, on) in [
             ("numerics.bubble_off_walls", n.bubble_off_walls),
             ("numerics.bubble_divergence", n.bubble_divergence),

@@ -103,6 +103,19 @@ fn the_collapsing_step_under_air_runs_with_the_interface_switches() {
     );
 }
 
+/// How many particles of phase `wanted` (by a frame's `phase` array) sit elsewhere in the
+/// position arrays `a` and `b`, bit for bit.
+fn moved_particles(phase: &[f64], a: &[f64], b: &[f64], wanted: f64) -> usize {
+    let components = a.len() / phase.len();
+    (0..phase.len())
+        .filter(|&k| phase[k] == wanted)
+        .filter(|&k| {
+            let range = k * components..(k + 1) * components;
+            a[range.clone()] != b[range]
+        })
+        .count()
+}
+
 /// One step (Δt = 1 ms) of the collapsing step with `sets` and `extra`: the named arrays of
 /// the frame after it.
 fn one_step(tag: &str, sets: &[&str], extra: Option<&str>, names: &[&str]) -> Vec<Vec<f64>> {
@@ -196,16 +209,7 @@ fn gas_across_phase_shifting_moves_only_the_gas() {
         Some("numerics.shift_across_phases=true"),
     );
     let phase = &own[1];
-    let components = own[0].len() / phase.len();
-    let moved = |a: &[f64], b: &[f64], wanted: f64| {
-        (0..phase.len())
-            .filter(|&k| phase[k] == wanted)
-            .filter(|&k| {
-                let range = k * components..(k + 1) * components;
-                a[range.clone()] != b[range]
-            })
-            .count()
-    };
+    let moved = |a: &[f64], b: &[f64], wanted: f64| moved_particles(phase, a, b, wanted);
     let (water_gas, air_gas) = (moved(&own[0], &gas[0], 0.0), moved(&own[0], &gas[0], 1.0));
     let water_all = moved(&own[0], &all[0], 0.0);
     println!(
@@ -244,16 +248,7 @@ fn the_gas_shifting_coefficient_sets_only_the_gas_apart() {
         ],
     );
     let phase = &two[1];
-    let components = two[0].len() / phase.len();
-    let moved = |a: &[f64], b: &[f64], wanted: f64| {
-        (0..phase.len())
-            .filter(|&k| phase[k] == wanted)
-            .filter(|&k| {
-                let range = k * components..(k + 1) * components;
-                a[range.clone()] != b[range]
-            })
-            .count()
-    };
+    let moved = |a: &[f64], b: &[f64], wanted: f64| moved_particles(phase, a, b, wanted);
     let (air_vs_two, water_vs_six) = (
         moved(&apart[0], &two[0], 1.0),
         moved(&apart[0], &six[0], 0.0),
