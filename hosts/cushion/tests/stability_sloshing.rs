@@ -17,8 +17,10 @@
 //! 0.894 L0, water volume 0.002 %, the water's largest speed 0.0071 m/s, the pocket −99 … 0 Pa
 //! gauge; with the scene's interface set (session 21; measured in session 20 with the set written
 //! into the scene, the same solver): closest pair 0.894 L0, water volume 0.002 %, pocket within
-//! 0.00 %, the water's largest speed 0.0069 m/s, the pocket −98 … 0 Pa gauge. About 2–5
-//! minutes in release.
+//! 0.00 %, the water's largest speed 0.0069 m/s, the pocket −98 … 0 Pa gauge; with the water's
+//! shifting A = 6 and the gas's 2 (session 27): closest pair 0.932 L0, water volume 0.004 %,
+//! pocket within 0.00 %, the water's largest speed 0.0097 m/s, the pocket −100 … 0 Pa gauge.
+//! About 2–5 minutes in release.
 //!
 //! **Moving, through the first impacts**: the scene as it is, to 4.5 s, through the bore's first
 //! impact on the left tank's right wall over the channel (P_W2 0.81 kPa at 3.25 s, 0.02 s
@@ -33,7 +35,11 @@
 //! budget; 9 000 steps, 284 s here among four runs. With the renormalised own-phase divergence
 //! added (`phase_divergence` and `phase_divergence_renormalised`, session 23, which the scene
 //! leaves off): water volume within 0.729 % (1.061 % with the plain own-phase sum), closest
-//! pair 0.522 L0, pocket within 0.04 %; at rest 0.0070 m/s, volume 0.002 %. The paper's violent impact at ≈ 6.4 s is not
+//! pair 0.522 L0, pocket within 0.04 %; at rest 0.0070 m/s, volume 0.002 %. With the water's
+//! shifting A = 6 and the gas's 2 (session 27, the scene since): water volume within 0.836 %,
+//! closest pair 0.631 L0, pocket within 0.02 %, kinetic energy ≤ 0.069 of the budget; 9 000
+//! steps, 306 s here among three runs (run on by hand in session 26: 1.13 % at 5.0 s, 1.97 % at
+//! 5.5 s). The paper's violent impact at ≈ 6.4 s is not
 //! reached in the suite: it stops where the volume still holds (below; with the set, run on by
 //! hand in session 22: 0.891 % at 4.75 s, 1.39 % at 5.0 s, 3.04 % at 5.5 s). About 2–5 minutes
 //! in release.
