@@ -174,6 +174,14 @@ pub fn read<const D: usize>(
                             l0.powi(D as i32) * ratio
                         })
                         .sum(),
+                    PocketQuantity::KernelVolume => {
+                        let (m, nd, rho0) =
+                            (parts.mass(), parts.number_density(), parts.rest_density());
+                        members
+                            .iter()
+                            .map(|&i| l0.powi(D as i32) * rho0[i] / (m[i] * nd[i]).max(1e-300))
+                            .sum()
+                    }
                 }
             }
             _ => 0.0,

@@ -458,8 +458,11 @@ pub enum EnergyQuantity {
 pub enum PocketQuantity {
     /// Mean gauge pressure (Pa).
     Pressure,
-    /// Volume (m^d).
+    /// Volume (m^d) by the polytropic law: L0^d ρ₀/ρ per particle, ρ of its pressure.
     Volume,
+    /// Volume (m^d) from the particles' spacing: L0^d ρ₀/ρ* per particle, ρ* = m n its kernel
+    /// sum (Eq. 6) with its mass by Eq. 7; set against `volume` it tests the polytropic law.
+    KernelVolume,
 }
 
 impl Probe {
@@ -501,7 +504,7 @@ impl Probe {
                 ..
             } => "Pa",
             Probe::EntrappedAir {
-                quantity: PocketQuantity::Volume,
+                quantity: PocketQuantity::Volume | PocketQuantity::KernelVolume,
                 ..
             } => {
                 if dimension == 2 {

@@ -633,6 +633,7 @@ fn an_entrapped_air_pocket_is_found_and_measured() {
         .replace("end_time = 1.0", "end_time = 0.002")
         + "\n[[probes]]\nkind = \"entrapped-air\"\nname = \"pocket p\"\nphase = \"air\"\nquantity = \"pressure\"\n\
            \n[[probes]]\nkind = \"entrapped-air\"\nname = \"pocket V\"\nphase = \"air\"\nquantity = \"volume\"\n\
+           \n[[probes]]\nkind = \"entrapped-air\"\nname = \"pocket kV\"\nphase = \"air\"\nquantity = \"kernel-volume\"\n\
            \n[[probes]]\nkind = \"pocket-pressure\"\nname = \"box\"\nphase = \"air\"\nmin = [0.0, 0.1]\nmax = [0.2, 0.14]\n";
     let path = dir.join("pocket.toml");
     std::fs::write(&path, scene).expect("scene");
@@ -662,6 +663,15 @@ fn an_entrapped_air_pocket_is_found_and_measured() {
     );
     assert!((v / 0.008 - 1.0).abs() < 1e-3, "pocket volume {v} m²");
     assert!(header[col("pocket V")].ends_with("(m²)"), "{header:?}");
+    // From the spacing: the lattice the pocket starts on, 0.002 s in (masses by Eq. 7 make
+    // every particle's kernel sum ρ₀ at the start).
+    let kv = last[col("pocket kV")];
+    println!("pocket volume {v:.6e} m² by the pressure, {kv:.6e} m² by the spacing");
+    assert!(
+        (kv / 0.008 - 1.0).abs() < 1e-3,
+        "pocket kernel volume {kv} m²"
+    );
+    assert!(header[col("pocket kV")].ends_with("(m²)"), "{header:?}");
 }
 
 #[test]
