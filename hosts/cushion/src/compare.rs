@@ -40,7 +40,9 @@ pub struct Args {
 /// One run's column: (label, unit, (t, value) rows).
 type Column = (String, String, Vec<(f64, f64)>);
 
-fn column(run: &Path, probe: &str) -> Result<Column, Failure> {
+/// A probe's history from a run's `probes.csv`: the probe's unit (from its column's name,
+/// `probe (unit)`) and its (t, value) rows.
+pub fn history(run: &Path, probe: &str) -> Result<(String, Vec<(f64, f64)>), Failure> {
     let file = run.join("probes.csv");
     let mut reader = csv::Reader::from_path(&file)
         .map_err(|e| Failure::input(format!("cannot read {}: {e}", file.display())))?;
@@ -78,6 +80,11 @@ fn column(run: &Path, probe: &str) -> Result<Column, Failure> {
             }
         }
     }
+    Ok((unit, rows))
+}
+
+fn column(run: &Path, probe: &str) -> Result<Column, Failure> {
+    let (unit, rows) = history(run, probe)?;
     let mut label = run
         .file_name()
         .map(|n| n.to_string_lossy().into_owned())

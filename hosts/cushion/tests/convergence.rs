@@ -5,8 +5,8 @@
 //! RMS difference as a share of the fine run's RMS swing, P_A1 31.1 % (0.005) against 53.4 %
 //! (0.01), P_W2 12.8 % against 30.6 %.
 //!
-//! Long (the fine run ≈ 67 minutes, the other two ≈ 22 minutes beside it, two threads), so
-//! ignored: `cargo test --release -p cushion --test convergence -- --ignored --nocapture`.
+//! Long (60 minutes here: the fine run on one thread, the other two after each other on
+//! another), so ignored: `cargo test --release -p cushion --test convergence -- --ignored --nocapture`.
 //! With `CUSHION_CONVERGENCE_RUNS=FINE,MIDDLE,COARSE` (output folders of runs made before, e.g.
 //! by the README's commands) it compares those instead of running the three.
 
@@ -14,27 +14,8 @@ mod common;
 
 use std::path::{Path, PathBuf};
 
-use cushion::compare::difference;
+use cushion::compare::{difference, history};
 use cushion::sweep::running_mean;
-
-/// The probe's (t, value) rows from a run's `probes.csv` (its column named `probe (unit)`).
-fn history(run: &Path, probe: &str) -> Vec<(f64, f64)> {
-    let mut reader = csv::Reader::from_path(run.join("probes.csv")).expect("probes.csv");
-    let k = reader
-        .headers()
-        .expect("header")
-        .iter()
-        .position(|h| h.rsplit_once(" (").is_some_and(|(name, _)| name == probe))
-        .unwrap_or_else(|| panic!("{} has no probe {probe}", run.display()));
-    reader
-        .records()
-        .map(|r| {
-            let r = r.expect("row");
-            let num = |j: usize| r[j].parse::<f64>().expect("number");
-            (num(0), num(k))
-        })
-        .collect()
-}
 
 /// The three runs, finest first: made here, each to 7 s, and checked to have completed.
 fn runs() -> Vec<PathBuf> {
@@ -69,14 +50,14 @@ fn runs() -> Vec<PathBuf> {
 }
 
 #[test]
-#[ignore = "three runs of the sealed tank to 7 s, ≈ 70 minutes: run with --ignored"]
+#[ignore = "three runs of the sealed tank to 7 s, ≈ 60 minutes: run with --ignored"]
 fn sealed_sloshing_converges_over_the_first_seven_seconds() {
     let runs = runs();
     assert_eq!(runs.len(), 3, "three runs, finest first");
     for probe in ["P_A1", "P_W2"] {
         let means: Vec<_> = runs
             .iter()
-            .map(|r| running_mean(&history(r, probe), 0.02))
+            .map(|r| running_mean(&history(r, probe).expect("probe history").1, 0.02))
             .collect();
         let share = |k: usize| {
             let d = difference(&means[0], &means[k], 0.0, 7.0).expect("overlapping spans");
